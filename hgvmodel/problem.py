@@ -14,7 +14,9 @@ from types import MappingProxyType
 
 from .dynamics import STATE_NAMES
 from .planet import EARTH_THESIS, Planet
-from .validation import InputError, require_finite, require_int, require_interval, require_positive
+from .validation import (
+    InputError, require_finite, require_int, require_interval, require_positive, require_range,
+)
 from .vehicle import Vehicle
 
 PI = math.pi
@@ -185,6 +187,14 @@ class GlideProblem:
     path_constraints : tuple
         :class:`HeatRateLimit`, :class:`DynamicPressureLimit`, :class:`NormalLoadLimit`.
     mesh : Mesh
+    control_smoothing : float
+        Weight ``w`` of a control-smoothing term added to the (scaled, minimized) objective:
+        ``w * sum((u[k+1] - u[k])**2)`` over consecutive nodes of every control [rad^2]
+        (default 0: none). Where a control barely affects the motion (bank angle in near
+        vacuum, or of a vehicle with little lift) the optimum is not unique and IPOPT may
+        return a control that switches between bounds from node to node, which the mesh does
+        not resolve; a small weight (e.g. 1e-3) selects the smooth one. Reported objective
+        values exclude it (``model.objective_value``).
     """
 
     vehicle: Vehicle
@@ -196,6 +206,7 @@ class GlideProblem:
     final: BoundaryConditions = field(default_factory=BoundaryConditions)
     path_constraints: tuple[PathConstraint, ...] = ()
     mesh: Mesh = field(default_factory=Mesh)
+    control_smoothing: float = 0.0
 
     def __post_init__(self) -> None:
         from . import registry  # local: registry loading is only needed once validated
@@ -203,6 +214,7 @@ class GlideProblem:
         if not isinstance(self.vehicle, Vehicle):
             raise InputError(f"problem.vehicle must be a Vehicle, got {self.vehicle!r}")
         registry.objectives.get(self.objective)  # unknown name -> ValueError listing names
+        require_range("problem.control_smoothing", self.control_smoothing, 0.0, 1.0e3)
         object.__setattr__(self, "objective_options", MappingProxyType(dict(self.objective_options)))
         object.__setattr__(self, "path_constraints", tuple(self.path_constraints))
         for end in ("initial", "final"):
@@ -252,6 +264,7 @@ class GlideProblem:
             tuple(sorted(self.objective_options.items())),
             self.mesh,
             tuple(_constraint_kind(c) for c in self.path_constraints),
+            self.control_smoothing,
         )
 
 

@@ -148,6 +148,8 @@ class SolveResult:
     warm_started: bool
     multipliers: Multipliers | None
     evaluation_time_s: float = 0.0  # inside IPOPT's callbacks (function and derivative values)
+    # ``objective`` is the problem's (scaled) objective at the solution, without any
+    # control-smoothing term (see GlideProblem.control_smoothing)
 
     @property
     def converged(self) -> bool:
@@ -202,7 +204,7 @@ def solve(model, options: SolverOptions | None = None, multipliers: Multipliers 
     result_multipliers = _multiplier_dicts(nlp, info)
     problem.close()
     return SolveResult(
-        status, int(info["status"]), str(message), int(iterations[0]), float(info["obj_val"]),
+        status, int(info["status"]), str(message), int(iterations[0]), _objective(model, info),
         setup_done - started, solved - setup_done, warm, result_multipliers,
         problem.evaluation_time_s,
     )
@@ -237,6 +239,17 @@ def _iteration_counter(iterations: list[int]):
         return True
 
     return callback
+
+
+def _objective(model, info) -> float:
+    """The problem's objective at the solution: ``model.objective_value`` when the model has
+    one (a control-smoothing term is then left out), else IPOPT's objective value."""
+    component = getattr(model, "objective_value", None)
+    if component is None:
+        return float(info["obj_val"])
+    from pyomo.environ import value
+
+    return float(value(component))
 
 
 def _load_primals(nlp, x) -> None:

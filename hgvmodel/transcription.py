@@ -17,8 +17,11 @@ component                  unit               meaning
 ``bank[tau]``              rad                control ``sigma``
 ``angle_of_attack[tau]``   rad                control (only for alpha-dependent aerodynamics)
 ``final_time``             ks (1000 s)        free final time ``t_f``
-``d_<state>[tau]``         unit per unit tau  ``DerivativeVar`` of each state
-``ode_<state>[tau]``       --                 collocation equations ``d_x = t_f f(x, u)``
+``d_<state>[tau]``         unit per unit tau  ``DerivativeVar`` of each state; eliminated
+                                              (in no active constraint, not in the NLP)
+``ode_<state>[tau]``       --                 collocation equations ``sum_j adot_j x_j / h =
+                                              t_f f(x, u)`` (Pyomo.DAE's formula substituted
+                                              for ``d_x``; ``d_<state>_disc_eq`` deactivated)
 ``initial_<control>``      --                 control at ``tau = 0`` equals its value at the
                                               first collocation point (Radau leaves it free)
 ``heat_rate_<model>[tau]`` --                 ``q / q_max`` in [q_min / q_max, 1]
@@ -26,7 +29,11 @@ component                  unit               meaning
 ``dynamic_pressure[tau]``  --                 ``q_dyn / q_dyn_max <= 1``; Param
                                               ``dynamic_pressure_max`` [Pa]
 ``normal_load[tau]``       --                 ``n / n_max <= 1``; Param ``normal_load_max``
-``objective``              --                 the objective plugin's quantity / its scale
+``objective_value``        --                 the objective plugin's quantity / its scale
+                                              (negated for a maximized quantity)
+``control_smoothing``      --                 ``w * sum((u[k+1] - u[k])**2)`` (only when the
+                                              problem's ``control_smoothing`` w > 0)
+``objective``              --                 minimized: ``objective_value`` (+ smoothing)
 =========================  =================  ==============================================
 
 Path constraints hold at every point of ``tau``, the initial point included.
@@ -100,6 +107,7 @@ def build_model(problem: GlideProblem, guess: Trajectory | None = None):
                 model, var=getattr(model, name), ncp=1, contset=model.tau
             )
 
+    _eliminate_derivative_variables(model)
     collocation_times(model)  # fails early if Pyomo's rounding merged collocation points
     tau = list(model.tau)
     first_collocation = tau[1]
@@ -116,12 +124,47 @@ def build_model(problem: GlideProblem, guess: Trajectory | None = None):
     expression = _plugin_expression(
         registry.objectives, problem.objective, lambda: plugin.expression(context)
     )
-    model.objective = pyo.Objective(expr=sign * expression / plugin.scale, sense=pyo.minimize)
+    model.objective_value = pyo.Expression(expr=sign * expression / plugin.scale)
+    objective = model.objective_value
+    if problem.control_smoothing > 0.0:
+        model.control_smoothing = pyo.Expression(
+            expr=problem.control_smoothing
+            * sum(
+                (getattr(model, name)[b] - getattr(model, name)[a]) ** 2
+                for name in controls
+                for a, b in zip(tau[:-1], tau[1:])
+            )
+        )
+        objective = objective + model.control_smoothing
+    model.objective = pyo.Objective(expr=objective, sense=pyo.minimize)
     model.hgv_problem = problem  # plain attribute: read by solver, continuation, results
     apply_problem_data(model, problem)
     initialize(model, guess if guess is not None else default_guess(problem))
     _check_plugins_at_guess(model, problem)
     return model
+
+
+def _eliminate_derivative_variables(model) -> None:
+    """Substitute Pyomo.DAE's collocation formula for each derivative variable.
+
+    After ``dae.collocation``, ``d_x[t] == sum_j adot_j x_j / h`` (``d_x_disc_eq``) and
+    ``d_x[t] == t_f f(x, u)`` (``ode_x``) both hold at every collocation point. Each ``ode_x[t]``
+    becomes ``sum_j adot_j x_j / h == t_f f(x, u)`` and ``d_x_disc_eq`` is deactivated, so the
+    derivative variables appear in no active constraint and are left out of the NLP (the
+    solution is the same; measured on the shuttle 50x3: 2100 -> 1200 variables, fewer IPOPT
+    iterations).
+    """
+    for name in STATE_NAMES:
+        derivative = getattr(model, f"d_{name}")
+        ode = getattr(model, f"ode_{name}")
+        discretization = getattr(model, f"d_{name}_disc_eq")
+        for point, equation in discretization.items():
+            lhs, formula = equation.expr.args
+            ode_lhs, rates = ode[point].expr.args
+            if lhs is not derivative[point] or ode_lhs is not derivative[point]:
+                raise RuntimeError(f"unexpected form of {equation.name} or {ode[point].name}")
+            ode[point].set_value(formula == rates)
+        discretization.deactivate()
 
 
 def _plugin_expression(group, name: str, build):
@@ -263,8 +306,8 @@ def _max_lift_to_drag_angle(problem: GlideProblem, samples: int = 3601) -> float
 
 
 def initialize(model, guess: Trajectory) -> None:
-    """Set every free variable of ``model`` from ``guess`` (interpolated in normalized time),
-    derivative variables from the equations of motion, and the final time."""
+    """Set every free variable of ``model`` from ``guess`` (interpolated in normalized time)
+    and the final time."""
     problem: GlideProblem = model.hgv_problem
     tau = np.array(list(model.tau))
     states, controls = guess.at_normalized_time(collocation_times(model))  # not the labels
@@ -274,22 +317,6 @@ def initialize(model, guess: Trajectory) -> None:
         _set_values(getattr(model, name), tau, controls[name])
     low, high = (value / TIME_UNIT_S for value in problem.bounds.final_time)
     model.final_time.set_value(float(np.clip(guess.final_time / TIME_UNIT_S, max(low, 1e-6), high)))
-    # derivatives consistent with the (clipped) states: d x / d tau = t_f f(x, u)
-    state = State(**{n: _values(getattr(model, n), tau) * STATE_UNITS[n] for n in STATE_NAMES})
-    control_values = Controls(
-        bank=_values(model.bank, tau),
-        angle_of_attack=_values(model.angle_of_attack, tau)
-        if "angle_of_attack" in control_names(problem)
-        else 0.0,
-    )
-    with np.errstate(all="ignore"):
-        rates = state_derivatives(state, control_values, problem.vehicle, problem.planet, xp=NUMPY)
-    scale = model.final_time.value * TIME_UNIT_S
-    for name in STATE_NAMES:
-        values = np.nan_to_num(getattr(rates, name) * scale / STATE_UNITS[name])
-        derivative = getattr(model, f"d_{name}")
-        for point, value in zip(tau, values):
-            derivative[point].set_value(float(value))
 
 
 def _set_values(variable, tau, values) -> None:

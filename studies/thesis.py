@@ -59,6 +59,14 @@ STEP0_STATE = dict(
 )
 
 
+#: Weight of Step 1's bank-smoothing term (GlideProblem.control_smoothing; Step 2 and
+#: later: none, which reproduces Step 2's optimum to 1e-6). At 100 km the bank barely acts, and without it Step 1 lands on controls that jump
+#: between +60 and -60 deg from node to node (measured, 50x3: max re-propagation error 3e-2,
+#: 1.2 km final-altitude miss, longitudinal range 4.5046 rad); with 1e-3: 4.5128 rad, 2.5e-4,
+#: 42 instead of 117 IPOPT iterations.
+CONTROL_SMOOTHING = 1.0e-3
+
+
 def steps(mesh: Mesh | None = None) -> list:
     mesh = mesh or Mesh(elements=50, collocation_points=3)
     final = BoundaryConditions(
@@ -70,6 +78,7 @@ def steps(mesh: Mesh | None = None) -> list:
         bounds=Bounds(altitude=(0.0, 100.0e3)),  # Table 3: r in [6371, 6471] km
         final=final,
         mesh=mesh,
+        control_smoothing=CONTROL_SMOOTHING,
     )
     return [
         Propagate(
@@ -89,6 +98,7 @@ def steps(mesh: Mesh | None = None) -> list:
                 objective="euclidean_range",
                 bounds=Bounds(),  # Table 4: r in [6371, 6437] km
                 initial=BoundaryConditions(altitude=INITIAL_ALTITUDE_M),
+                control_smoothing=0.0,  # below 66 km the bank acts
             ),
         ),
         Solve(name=STEP3, number=3, changes=dict(vehicle=HARV)),

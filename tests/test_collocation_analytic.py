@@ -180,7 +180,7 @@ def solutions():
 
 # Optimality tolerances. IPOPT (tol 1e-8) stops on the dual infeasibility. The problem has one
 # degree of freedom, gamma0, and the range is stationary in it (Psi'' = -2.83 /rad^2). In the
-# model's variables (altitude in km, its tau-derivative in km per unit tau) one radian of
+# model's variables (altitude in km at every node) one radian of
 # gamma0 moves the variables by ~3e4 units, so the gradient IPOPT measures along that
 # direction is only ~2.83 * dgamma / 3e4 = 1e-4 dgamma, and the stop leaves dgamma up to
 # ~1e-4 (observed 1.4e-4 at 10x3). Allow 5e-4 rad. The flight time depends on gamma0 at
@@ -290,3 +290,54 @@ def test_equal_control_bounds_leave_the_objective_in_the_nlp(piecewise_constant)
     assert not any(model.bank[point].fixed for point in model.tau)
     assert model.initial_bank.active
     assert model.bank[model.tau.first()].lb == -0.5
+
+
+@needs_solver
+@pytest.mark.solver
+def test_derivative_variables_are_eliminated_from_the_nlp():
+    """The NLP holds the node states, the controls and the final time, not Pyomo.DAE's
+    derivative variables (their collocation formula is substituted into the ODE rows)."""
+    from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
+
+    from hgvmodel import transcription
+    from hgvmodel.dynamics import STATE_NAMES
+
+    problem = vacuum_problem(MESHES["10x3"], bank=(-1.0, 1.0))
+    model = transcription.build_model(problem, propagated_guess())
+    nlp = PyomoNLP(model)
+    names = {variable.name for variable in nlp.get_pyomo_variables()}
+    assert not any(name.startswith("d_") for name in names)
+    free_states = {
+        data.name for name in STATE_NAMES for data in getattr(model, name).values() if not data.fixed
+    }
+    # with zero lift the bank enters only through the initial-bank tie
+    tau = list(model.tau)
+    tie = {model.bank[tau[0]].name, model.bank[tau[1]].name}
+    assert names == free_states | tie | {"final_time"}
+    # one ODE row per state and collocation point (10 elements x 3 points)
+    assert nlp.n_eq_constraints() == len(STATE_NAMES) * 30 + 1  # + the initial-bank tie
+
+
+@needs_solver
+@pytest.mark.solver
+def test_control_smoothing_keeps_the_analytic_optimum():
+    """In vacuum the bank does nothing, so any smoothing weight must leave the analytic
+    optimum and return a constant bank (zero smoothing term)."""
+    from pyomo.environ import value
+
+    from hgvmodel import solver, transcription
+
+    problem = vacuum_problem(MESHES["10x3"], bank=(-0.4, 1.0)).with_changes(control_smoothing=1.0)
+    model = transcription.build_model(problem, propagated_guess())
+    for number, point in enumerate(model.tau):  # a zig-zag bank to smooth out
+        model.bank[point].set_value(0.5 if number % 2 else -0.5)
+    result = solver.solve(model)
+    assert result.status is SolveStatus.OPTIMAL, result.message
+    trajectory = transcription.trajectory_from_model(model)
+    states = trajectory.states
+    assert states["longitude"][-1] - states["longitude"][0] == pytest.approx(
+        OPTIMAL_RANGE, abs=RANGE_TOLERANCE_RAD
+    )
+    assert np.ptp(trajectory.controls["bank"]) < 1e-6
+    assert value(model.control_smoothing) < 1e-10
+    assert result.objective == pytest.approx(-OPTIMAL_RANGE, abs=RANGE_TOLERANCE_RAD)

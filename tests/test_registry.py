@@ -346,6 +346,7 @@ def _heat_rate_numpy(problem: GlideProblem, trajectory) -> np.ndarray:
 @pytest.mark.solver
 def test_solve_with_out_of_tree_objective(zero_bank_guess):
     from hgvmodel.transcription import trajectory_from_model
+    from hgvmodel.verification import control_polynomials
 
     problem = _glide_problem()
     model, result = _solve(problem, zero_bank_guess)
@@ -358,11 +359,16 @@ def test_solve_with_out_of_tree_objective(zero_bank_guess):
     # zero bank is a feasible control, so it cannot beat the optimum
     reference_speed = zero_bank_guess.final_state()["speed"]
     assert final_speed >= reference_speed - SPEED_TOLERANCE_M_S
-    # re-propagating the optimal bank with scipy reproduces the collocation solution
-    time, bank = solution.time, solution.controls["bank"]
-    simulated = _propagate_to_final_altitude(
-        problem, lambda t, state: Controls(bank=float(np.interp(t, time, bank)))
-    )
+    # re-propagating the optimal bank (the collocation's per-element polynomials) with scipy
+    # reproduces the collocation solution
+    pieces = control_polynomials(solution, "bank")
+    starts = np.array([start for start, _ in pieces])
+
+    def bank(t, state):
+        start, coefficients = pieces[max(int(np.searchsorted(starts, t, side="right")) - 1, 0)]
+        return Controls(bank=float(np.polyval(coefficients, t - start)))
+
+    simulated = _propagate_to_final_altitude(problem, bank)
     simulated_speed = simulated.final_state()["speed"]
     assert simulated_speed == pytest.approx(final_speed, abs=SPEED_TOLERANCE_M_S)
     assert simulated_speed >= reference_speed

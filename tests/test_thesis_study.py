@@ -25,8 +25,9 @@ pytestmark = [pytest.mark.solver, pytest.mark.slow]
 TARGET = {"altitude": 10.0e3, "longitude": 2.9274, "latitude": 0.1522}
 
 # Re-propagation tolerances on the 50x3 Radau mesh, per step: (max normalized state error,
-# final altitude miss [m], final longitude/latitude miss [rad]). Measured: step 1 2.8e-4,
-# 7 m; step 3 1.2e-6, 0.4 mm. Step 2 (CAV, bang-bang bank with many switches) is the hardest
+# final altitude miss [m], final longitude/latitude miss [rad]). Measured: step 1 2.5e-4 with
+# its bank smoothing (3e-2 and 1.2 km without: bank jumps between +-60 deg at 100 km); step 3
+# 1.2e-6, 0.4 mm. Step 2 (CAV, bang-bang bank with many switches) is the hardest
 # to resolve and its local optimum is sensitive to round-off in the seed: it measured
 # 3.4e-3 / 15 m, and 2.5e-2 / 553 m after a 5e-7 change of the seed's node times; its
 # tolerance covers the latter. Mesh refinement drives these down (see the refinement tests).
@@ -70,6 +71,19 @@ def test_controls_reproduce_states_when_repropagated(thesis):
         assert abs(check.final_miss["altitude"]) < altitude_miss, outcome.name
         assert abs(check.final_miss["longitude"]) < angle_miss, outcome.name
         assert abs(check.final_miss["latitude"]) < angle_miss, outcome.name
+
+
+def test_reported_objective_leaves_the_smoothing_term_out(thesis):
+    """Step 1 minimizes -(longitude_f - longitude_0) + w * sum(bank jumps^2); the reported
+    objective is the range alone, taken here from the trajectory."""
+    result, _ = thesis
+    step1 = result.outcomes[1]
+    assert step1.problem.control_smoothing > 0.0
+    longitude = step1.trajectory.states["longitude"]
+    bank = step1.trajectory.controls["bank"]
+    penalty = step1.problem.control_smoothing * float(np.sum(np.diff(bank) ** 2))
+    assert penalty > 1e-6  # large enough for the check below to tell the two apart
+    assert step1.solve.objective == pytest.approx(-(longitude[-1] - longitude[0]), abs=1e-9)
 
 
 def test_step2_and_3_start_at_fixed_altitude_and_bounds_hold(thesis):

@@ -56,6 +56,8 @@ BAD_INPUTS = [
     ("nose radius negative", lambda: vehicle(nose_radius_m=-0.03), "nose_radius_m"),
     ("nose radius inf", lambda: vehicle(nose_radius_m=INF), "nose_radius_m"),
     ("vehicle mass not a number", lambda: vehicle(mass_kg="heavy"), "mass_kg"),
+    ("control smoothing negative", lambda: problem(control_smoothing=-1e-3), "control_smoothing"),
+    ("control smoothing nan", lambda: problem(control_smoothing=NAN), "control_smoothing"),
     ("aerodynamics wrong type", lambda: vehicle(aerodynamics=(2.0, 1.0)), "aerodynamics"),
     # aerodynamics, atmosphere, gravity, planet
     (
