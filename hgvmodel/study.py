@@ -25,12 +25,12 @@ from pathlib import Path
 import pandas as pd
 
 from .continuation import ContinuationManager, Step, StepOutcome
+from .parallel import fork_pool, map_in_pool
 from .results import summary_row, trajectory_frame
 from .solver import SolverOptions
 from .step_store import StepStore, step_key
 from .storage import atomic_write_csv, atomic_write_json
-from .validation import require_positive
-from .validation import InputError
+from .validation import InputError, require_positive
 from .verification import Verification, verify
 
 
@@ -121,16 +121,18 @@ def run_study(
     manager = ContinuationManager(solver=solver, progress=progress, store=store)
     outcomes = manager.run(list(selected))
     solved = time.perf_counter()
-    frames, verifications, rows = {}, {}, []
+    solved_outcomes = [o for o in outcomes if o.trajectory is not None and o.kind == "solve"]
+    verifications = dict(zip(
+        (o.name for o in solved_outcomes),
+        map_in_pool(_verify_outcome, [(o.trajectory, o.vehicle, o.planet) for o in solved_outcomes]),
+    ))
+    frames, rows = {}, []
     for outcome in outcomes:
-        frame = verification = None
+        frame = None
         if outcome.trajectory is not None:
             frame = trajectory_frame(outcome.trajectory, outcome.vehicle, outcome.planet)
             frames[outcome.name] = frame
-            if outcome.kind == "solve":
-                verification = verify(outcome.trajectory, outcome.vehicle, outcome.planet)
-                verifications[outcome.name] = verification
-        rows.append(summary_row(outcome, frame, verification))
+        rows.append(summary_row(outcome, frame, verifications.get(outcome.name)))
     timings = {"solve_s": solved - started, "post_processing_s": time.perf_counter() - solved}
     result = StudyResult(study, outcomes, frames, verifications, pd.DataFrame(rows), timings)
     out = Path(out) if out is not None else None
@@ -163,6 +165,11 @@ def run_study(
     return result
 
 
+def _verify_outcome(arguments) -> Verification:
+    trajectory, vehicle, planet = arguments
+    return verify(trajectory, vehicle, planet)
+
+
 def write_steps(result: StudyResult, store: StepStore) -> None:
     """Every step's trajectory table, beside its stored solution."""
     for outcome in result.outcomes:
@@ -192,33 +199,55 @@ def _load_analyses(out: Path, key: str) -> dict[str, pd.DataFrame] | None:
 
 
 def write_products(result: StudyResult, out: Path, *, figures: bool) -> None:
-    """The analyses' tables, the figures and the report."""
+    """The analyses' tables, the figures and the report.
+
+    With more than one CPU (and ``fork``), the verification figures are drawn in a child
+    process while this one draws the study's figures and report; a failure in either is
+    raised here.
+    """
     for name, table in result.tables.items():
         atomic_write_csv(out / "tables" / f"{name}.csv", table)
     started = time.perf_counter()
-    if figures:
-        write_verification_figures(result, out / "figures" / "verification")
-    if figures and result.study.figures is not None:
-        result.study.figures(result, out / "figures")
-    if result.study.report is not None:
-        result.study.report(result, out)
+    jobs = verification_figure_jobs(result, out / "figures" / "verification") if figures else []
+    pool = fork_pool(workers=1) if len(jobs) > 1 else None
+    try:
+        pending = pool.submit(draw_verification_figures, jobs) if pool else None
+        if pending is None:
+            draw_verification_figures(jobs)
+        if figures and result.study.figures is not None:
+            result.study.figures(result, out / "figures")
+        if result.study.report is not None:
+            result.study.report(result, out)
+        if pending is not None:
+            pending.result()
+    finally:
+        if pool is not None:
+            pool.shutdown()
     result.timings["figures_and_report_s"] = time.perf_counter() - started
 
 
-def write_verification_figures(result: StudyResult, folder: Path) -> list[Path]:
-    """One figure per solved step: collocation nodes over the re-propagated states."""
-    from .plotting import plot_verification
+def verification_figure_jobs(result: StudyResult, folder: Path) -> list[tuple]:
+    """``(trajectory, propagated, path, title)`` for each step chosen for a verification
+    figure (every solved step unless the study names some)."""
     from .step_store import folder_name
 
-    paths = []
+    jobs = []
     chosen = result.study.verification_figures
     for outcome in result.outcomes:
         check = result.verifications.get(outcome.name)
         if check is not None and (chosen is None or outcome.name in chosen):
             path = folder / f"{folder_name(outcome.index, outcome.name)}.png"
-            paths.append(plot_verification(outcome.trajectory, check.propagated, path,
-                                           title=f"{outcome.name}: collocation vs DOP853"))
-    return paths
+            jobs.append((outcome.trajectory, check.propagated, path,
+                         f"{outcome.name}: collocation vs DOP853"))
+    return jobs
+
+
+def draw_verification_figures(jobs: list[tuple]) -> list[Path]:
+    """One figure per job: collocation nodes over the re-propagated states."""
+    from .plotting import plot_verification
+
+    return [plot_verification(trajectory, propagated, path, title=title)
+            for trajectory, propagated, path, title in jobs]
 
 
 def _versions() -> dict[str, str]:

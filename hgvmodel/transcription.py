@@ -365,6 +365,16 @@ class TranscriptionContext:
             **{name: getattr(self.model, name)[point] * STATE_UNITS[name] for name in STATE_NAMES}
         )
 
+    def rates(self, point) -> State:
+        """The equations of motion at normalized time ``point`` [SI per second], built once per
+        point and shared by the six ODE rows."""
+        cache = self.__dict__.setdefault("_rates", {})
+        if point not in cache:
+            cache[point] = state_derivatives(
+                self.state(point), self.controls(point), self.vehicle, self.planet, xp=PYOMO
+            )
+        return cache[point]
+
     def controls(self, point) -> Controls:
         """The controls at normalized time ``point`` [rad]."""
         model = self.model
@@ -421,7 +431,6 @@ def heat_rate_expression(heating, context: TranscriptionContext, point):
 def _ode_rule(context: TranscriptionContext, name: str):
     import pyomo.environ as pyo
 
-    problem = context.problem
     model = context.model
     derivative = getattr(model, f"d_{name}")
     factor = TIME_UNIT_S / STATE_UNITS[name]
@@ -429,10 +438,7 @@ def _ode_rule(context: TranscriptionContext, name: str):
     def rule(_model, point):
         if point == model.tau.first():
             return pyo.Constraint.Skip
-        rates = state_derivatives(
-            context.state(point), context.controls(point), problem.vehicle, problem.planet, xp=PYOMO
-        )
-        return derivative[point] == factor * model.final_time * getattr(rates, name)
+        return derivative[point] == factor * model.final_time * getattr(context.rates(point), name)
 
     return rule
 
