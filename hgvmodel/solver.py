@@ -148,6 +148,7 @@ class SolveResult:
     warm_started: bool
     multipliers: Multipliers | None
     evaluation_time_s: float = 0.0  # inside IPOPT's callbacks (function and derivative values)
+    nlp_reused: bool = False  # solved on the NLP of the model this one was cloned from
     # ``objective`` is the problem's (scaled) objective at the solution, without any
     # control-smoothing term (see GlideProblem.control_smoothing)
 
@@ -171,11 +172,11 @@ def solve(model, options: SolverOptions | None = None, multipliers: Multipliers 
     A non-converged outcome is returned with its status, never raised as a solution.
     """
     require_stack()
-    from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
+    from .nlp_reuse import nlp_for
 
     options = options or SolverOptions()
     started = time.perf_counter()
-    nlp = PyomoNLP(model)
+    nlp, reused = nlp_for(model)
     iterations = [0]
     problem = _timed_problem_class()(nlp, intermediate_callback=_iteration_counter(iterations))
     warm = bool(options.warm_start and multipliers is not None)
@@ -193,7 +194,7 @@ def solve(model, options: SolverOptions | None = None, multipliers: Multipliers 
         return SolveResult(
             SolveStatus.EVALUATION_ERROR, -13, f"{type(error).__name__}: {error}", iterations[0],
             float("nan"), setup_done - started, solved - setup_done, warm, None,
-            problem.evaluation_time_s,
+            problem.evaluation_time_s, reused,
         )
     solved = time.perf_counter()
     _load_primals(nlp, x)
@@ -206,7 +207,7 @@ def solve(model, options: SolverOptions | None = None, multipliers: Multipliers 
     return SolveResult(
         status, int(info["status"]), str(message), int(iterations[0]), _objective(model, info),
         setup_done - started, solved - setup_done, warm, result_multipliers,
-        problem.evaluation_time_s,
+        problem.evaluation_time_s, reused,
     )
 
 

@@ -24,11 +24,14 @@ component                  unit               meaning
                                               for ``d_x``; ``d_<state>_disc_eq`` deactivated)
 ``initial_<control>``      --                 control at ``tau = 0`` equals its value at the
                                               first collocation point (Radau leaves it free)
-``heat_rate_<model>[tau]`` --                 ``q / q_max`` in [q_min / q_max, 1]
-``heat_rate_max_<model>``  W/m^2              mutable ``Param``: the limit
-``dynamic_pressure[tau]``  --                 ``q_dyn / q_dyn_max <= 1``; Param
+``heat_rate_<model>[tau]`` --                 ``q / q_ref`` in [q_min / q_ref, q_max / q_ref];
+                                              ``q_ref`` = the limit the model was built with
+``heat_rate_max_<model>``  W/m^2              mutable ``Param`` (in the bounds only): the
+                                              limit; ``heat_rate_min_<model>`` the floor
+``dynamic_pressure[tau]``  --                 ``q_dyn / ref <= q_dyn_max / ref``; Param
                                               ``dynamic_pressure_max`` [Pa]
-``normal_load[tau]``       --                 ``n / n_max <= 1``; Param ``normal_load_max``
+``normal_load[tau]``       --                 ``n / ref <= n_max / ref``; Param
+                                              ``normal_load_max`` [m/s^2]
 ``objective_value``        --                 the objective plugin's quantity / its scale
                                               (negated for a maximized quantity)
 ``control_smoothing``      --                 ``w * sum((u[k+1] - u[k])**2)`` (only when the
@@ -36,7 +39,9 @@ component                  unit               meaning
 ``objective``              --                 minimized: ``objective_value`` (+ smoothing)
 =========================  =================  ==============================================
 
-Path constraints hold at every point of ``tau``, the initial point included.
+Path constraints hold at every point of ``tau``, the initial point included. Their limits
+enter through the constraint bounds only, so a clone with new limits can be solved on its
+seed's NLP (:mod:`hgvmodel.nlp_reuse`).
 """
 
 from __future__ import annotations
@@ -210,8 +215,12 @@ def _check_plugins_at_guess(model, problem: GlideProblem) -> None:
 
 def clone_model(model):
     """A deep copy of ``model`` sharing its (immutable) problem description."""
+    from .nlp_reuse import share_record
+
     problem = model.hgv_problem
-    return model.clone(memo={id(problem): problem})
+    memo = {id(problem): problem}
+    share_record(model, memo)
+    return model.clone(memo=memo)
 
 
 def apply_problem_data(model, problem: GlideProblem) -> None:
@@ -443,6 +452,12 @@ def _ode_rule(context: TranscriptionContext, name: str):
     return rule
 
 
+def _register_bound_parameters(model, *parameters) -> None:
+    """Mutable parameters that appear only in constraint bounds (see :mod:`.nlp_reuse`)."""
+    names = set(getattr(model, "hgv_bound_parameters", ()))
+    model.hgv_bound_parameters = frozenset(names | {p.local_name for p in parameters})
+
+
 def _add_path_constraint(context: TranscriptionContext, constraint) -> None:
     import pyomo.environ as pyo
 
@@ -456,33 +471,44 @@ def _add_path_constraint(context: TranscriptionContext, constraint) -> None:
         setattr(model, f"heat_rate_max_{constraint.model}", upper)
         setattr(model, f"heat_rate_min_{constraint.model}", lower)
 
+        reference = constraint.maximum  # the scale stays; the limits are bounds
+        _register_bound_parameters(model, upper, lower)
+
         def heat_rule(_model, point):
             rate = _plugin_expression(
                 registry.heating, constraint.model,
                 lambda: heat_rate_expression(heating, context, point),
             )
-            ratio = rate / upper
-            return (lower / upper, ratio, 1.0)
+            return (lower / reference, rate / reference, upper / reference)
 
         setattr(model, f"heat_rate_{constraint.model}", pyo.Constraint(model.tau, rule=heat_rule))
     elif isinstance(constraint, DynamicPressureLimit):
         model.dynamic_pressure_max = pyo.Param(mutable=True, initialize=constraint.maximum)
+        _register_bound_parameters(model, model.dynamic_pressure_max)
+        reference = constraint.maximum
         model.dynamic_pressure = pyo.Constraint(
             model.tau,
-            rule=lambda _m, point: dynamic_pressure(context.state(point), problem.planet, xp=PYOMO)
-            / model.dynamic_pressure_max
-            <= 1.0,
+            rule=lambda _m, point: (
+                None,
+                dynamic_pressure(context.state(point), problem.planet, xp=PYOMO) / reference,
+                model.dynamic_pressure_max / reference,
+            ),
         )
     elif isinstance(constraint, NormalLoadLimit):
         model.normal_load_max = pyo.Param(mutable=True, initialize=constraint.maximum)
+        _register_bound_parameters(model, model.normal_load_max)
+        reference = constraint.maximum
         model.normal_load = pyo.Constraint(
             model.tau,
-            rule=lambda _m, point: normal_load(
-                context.state(point), context.controls(point), problem.vehicle, problem.planet,
-                xp=PYOMO,
-            )
-            / model.normal_load_max
-            <= 1.0,
+            rule=lambda _m, point: (
+                None,
+                normal_load(
+                    context.state(point), context.controls(point), problem.vehicle,
+                    problem.planet, xp=PYOMO,
+                )
+                / reference,
+                model.normal_load_max / reference,
+            ),
         )
 
 

@@ -1,0 +1,159 @@
+"""Reuse a model's PyNumero NLP for its clones when only bounds differ.
+
+Writing the NL file and loading it into the AMPL Solver Library costs ~0.2 s per 50x3 solve,
+more than IPOPT takes on a warm-started limit step. A clone whose fixed variables, active
+constraints, mutable parameters in expressions and equality right-hand sides equal those of
+the model the NLP was written for has the same NL file up to variable and constraint
+bounds, so it is solved on the existing NLP with its own bounds and initial point.
+
+The heat-rate, dynamic-pressure and normal-load limits enter their constraints through the
+bounds (``transcription`` registers those parameters in ``model.hgv_bound_parameters``), so
+a limit-tightening step reuses the NLP.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+_RECORD = "_hgv_nlp_record"
+
+
+@dataclass(frozen=True, eq=False)
+class NLPRecord:
+    """A PyomoNLP and what its NL file was written from."""
+
+    nlp: object
+    signature: tuple
+    variable_names: tuple[str, ...]
+    constraint_names: tuple[str, ...]
+    constraint_bounds: np.ndarray  # (n, 2): Pyomo-level (lb, ub) when written, +-inf if none
+
+
+def nlp_for(model):
+    """``(nlp, reused)``: the recorded NLP adapted to ``model`` when the NL file would be the
+    same up to bounds, else a new ``PyomoNLP`` (recorded on ``model`` for its clones)."""
+    record = getattr(model, _RECORD, None)
+    signature = structure_signature(model)
+    if record is not None and record.signature == signature:
+        reused = ReusedNLP.adapt(record, model)
+        if reused is not None:
+            return reused, True
+    from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
+
+    nlp = PyomoNLP(model)
+    constraints = nlp.get_pyomo_constraints()
+    record = NLPRecord(
+        nlp=nlp,
+        signature=signature,
+        variable_names=tuple(v.name for v in nlp.get_pyomo_variables()),
+        constraint_names=tuple(c.name for c in constraints),
+        constraint_bounds=_constraint_bounds(constraints),
+    )
+    setattr(model, _RECORD, record)
+    return nlp, False
+
+
+def share_record(model, memo: dict) -> None:
+    """Let ``model.clone(memo=memo)`` share (not copy) the model's NLP record."""
+    record = getattr(model, _RECORD, None)
+    if record is not None:
+        memo[id(record)] = record
+
+
+def structure_signature(model) -> tuple:
+    """What fixes the NL file apart from bounds: fixed variables and their values, active
+    constraints and objectives, and mutable parameters other than the bound parameters."""
+    import pyomo.environ as pyo
+
+    bound_parameters = getattr(model, "hgv_bound_parameters", frozenset())
+    fixed = tuple(
+        (v.name, v.value) for v in model.component_data_objects(pyo.Var) if v.fixed
+    )
+    constraints = tuple(c.name for c in model.component_data_objects(pyo.Constraint, active=True))
+    objectives = tuple(o.name for o in model.component_data_objects(pyo.Objective, active=True))
+    parameters = tuple(
+        (p.name, p.value)
+        for component in model.component_objects(pyo.Param)
+        if component.mutable and component.local_name not in bound_parameters
+        for p in component.values()
+    )
+    return fixed, constraints, objectives, parameters
+
+
+class ReusedNLP:
+    """A recorded NLP seen through another (cloned) model: that model's variables,
+    constraints, bounds and initial point; evaluations by the recorded NLP."""
+
+    def __init__(self, nlp, variables, constraints, primal_bounds, constraint_bounds, x0):
+        self._nlp = nlp
+        self._variables = variables
+        self._constraints = constraints
+        self._primals_lb, self._primals_ub = primal_bounds
+        self._constraints_lb, self._constraints_ub = constraint_bounds
+        self._x0 = x0
+
+    @classmethod
+    def adapt(cls, record: NLPRecord, model) -> ReusedNLP | None:
+        import pyomo.environ as pyo
+
+        variables_by_name = {v.name: v for v in model.component_data_objects(pyo.Var)}
+        constraints_by_name = {
+            c.name: c for c in model.component_data_objects(pyo.Constraint, active=True)
+        }
+        try:
+            variables = [variables_by_name[name] for name in record.variable_names]
+            constraints = [constraints_by_name[name] for name in record.constraint_names]
+        except KeyError:
+            return None
+        nlp = record.nlp
+        # the NL file may have moved constants of a body into its bounds: shift the written
+        # bounds by the change of the Pyomo-level bounds
+        bounds = _constraint_bounds(constraints)
+        with np.errstate(invalid="ignore"):
+            change = np.where(bounds == record.constraint_bounds, 0.0, bounds - record.constraint_bounds)
+        if not np.all(np.isfinite(change)):  # a bound appeared or vanished
+            return None
+        equality = nlp.constraints_lb() == nlp.constraints_ub()  # PyNumero: rhs moved to 0
+        if np.any(change[equality] != 0.0):
+            return None  # equality right-hand sides are part of the NL file
+        lower = nlp.constraints_lb() + change[:, 0]
+        upper = nlp.constraints_ub() + change[:, 1]
+        primal_lb = np.array([-np.inf if v.lb is None else v.lb for v in variables], dtype=float)
+        primal_ub = np.array([np.inf if v.ub is None else v.ub for v in variables], dtype=float)
+        x0 = np.array([0.0 if v.value is None else v.value for v in variables], dtype=float)
+        return cls(nlp, variables, constraints, (primal_lb, primal_ub), (lower, upper), x0)
+
+    def __getattr__(self, name):
+        return getattr(self._nlp, name)
+
+    def primals_lb(self):
+        return self._primals_lb
+
+    def primals_ub(self):
+        return self._primals_ub
+
+    def constraints_lb(self):
+        return self._constraints_lb
+
+    def constraints_ub(self):
+        return self._constraints_ub
+
+    def init_primals(self):
+        return self._x0
+
+    def get_pyomo_variables(self):
+        return self._variables
+
+    def get_pyomo_constraints(self):
+        return self._constraints
+
+
+def _constraint_bounds(constraints) -> np.ndarray:
+    bounds = np.empty((len(constraints), 2))
+    for row, constraint in enumerate(constraints):
+        low, high = constraint.lb, constraint.ub
+        bounds[row, 0] = -np.inf if low is None else float(low)
+        bounds[row, 1] = np.inf if high is None else float(high)
+    return bounds
