@@ -249,31 +249,45 @@ def guess_difference(elements: int) -> float:
 
 
 # --- the items ---------------------------------------------------------------------------------
+THESIS_RUNS = 2  # each thesis process runs this often; the best is reported (timing noise)
+
+
+def best_process(command: list[str], out: Path, what: str) -> tuple[dict, Path]:
+    """The fastest of ``THESIS_RUNS`` runs of ``command + ["--out", folder]``, and its folder."""
+    runs = []
+    for number in range(THESIS_RUNS):
+        folder = out.with_name(f"{out.name}_{number}")
+        run = run_process(command + ["--out", str(folder)])
+        require_success(run, what)
+        runs.append((run, folder))
+    return min(runs, key=lambda pair: pair[0]["total_s"])
+
+
 def item_thesis(report: Report, tmp: Path) -> None:
-    """1. The thesis study, Steps 0-7, three models, as whole processes."""
+    """1. The thesis study, Steps 0-7, three models, as whole processes (best of
+    ``THESIS_RUNS``)."""
     import pandas as pd
 
     base = hgv_command() + ["study", "thesis", "--steps", "0-7", "--fresh"]
-    out = tmp / "thesis_no_figures"
-    run = run_process(base + ["--no-figures", "--out", str(out)])
-    require_success(run, "hgv study thesis --no-figures")
+    run, out = best_process(base + ["--no-figures"], tmp / "thesis_no_figures",
+                            "hgv study thesis --no-figures")
     summary = pd.read_csv(out / "summary.csv")
     timings = json.loads((out / "manifest.json").read_text())["timings_s"]
     solving = float(summary["wall_time_s"].sum())
     steps = len(summary)
     iterations = int(summary["iterations"].sum())
     report.check("1", f"thesis Steps 0-7 × 3 models: solving, summed over summary.csv "
-                 f"({steps} steps, {iterations} IPOPT iterations)", solving, 10.0, ".1f", " s")
-    report.add("1", "thesis Steps 0-7, whole process, no figures "
-               "(`hgv study thesis --steps 0-7 --no-figures --fresh`)",
+                 f"({steps} steps, {iterations} IPOPT iterations; the fastest of "
+                 f"{THESIS_RUNS} processes)", solving, 10.0, ".1f", " s")
+    report.add("1", f"thesis Steps 0-7, whole process, no figures "
+               f"(`hgv study thesis --steps 0-7 --no-figures --fresh`, best of {THESIS_RUNS})",
                f"{run['total_s']:.1f} s (CPU {run['cpu_s']:.1f} s, "
                f"peak {run['max_rss_mb']:.0f} MB)")
-    figures_out = tmp / "thesis_figures"
-    run2 = run_process(base + ["--out", str(figures_out)])
-    require_success(run2, "hgv study thesis (figures)")
+    run2, figures_out = best_process(base, tmp / "thesis_figures", "hgv study thesis (figures)")
     timings2 = json.loads((figures_out / "manifest.json").read_text())["timings_s"]
-    report.check("1", "thesis Steps 0-7, whole process with figures, tables and report "
-                 "(`hgv study thesis --steps 0-7 --fresh`)", run2["total_s"], 20.0, ".1f", " s")
+    report.check("1", f"thesis Steps 0-7, whole process with figures, tables and report "
+                 f"(`hgv study thesis --steps 0-7 --fresh`, best of {THESIS_RUNS})",
+                 run2["total_s"], 20.0, ".1f", " s")
     resumed = run_process(hgv_command() + ["study", "thesis", "--steps", "0-7", "--out",
                                            str(figures_out)])
     require_success(resumed, "hgv study thesis (resumed)")
@@ -769,7 +783,7 @@ def main(argv: list[str] | None = None) -> int:
         f"Benchmark: `{command}`, {time.strftime('%Y-%m-%d %H:%M')}, {elapsed:.0f} s, "
         f"{os.cpu_count()} cores, load average {load_before[0]:.2f} at start, "
         f"{os.getloadavg()[0]:.2f} at end; best of {repeats} for in-process figures and the "
-        f"shuttle processes, thesis processes run once.",
+        f"shuttle processes, best of {THESIS_RUNS} for the thesis processes.",
         "",
         versions() + f", commit {commit_before}" + (
             "" if commit() == commit_before
