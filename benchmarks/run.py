@@ -348,7 +348,8 @@ def item_shuttle(report: Report, repeats: int, state: dict) -> None:
     warm_samples = repeat(shuttle_continuation, max(1, repeats))
     warm = best(warm_samples)
     report.check("2", f"shuttle 50×3 heat-limited seeded by the unconstrained solution "
-                 f"(continuation step alone, model {warm['model']}, {warm['iterations']} "
+                 f"(continuation step alone, model {warm['model']}"
+                 f"{', multipliers carried over' if warm['warm_started'] else ''}, {warm['iterations']} "
                  f"iterations, {warm['final_latitude_deg']:.4f}°, {warm['final_time_s']:.2f} s; "
                  f"Betts {betts['heat-limited']['final_latitude_deg']}°, "
                  f"{betts['heat-limited']['final_time_s']} s)",

@@ -257,13 +257,18 @@ class GlideProblem:
 
     def structure_key(self) -> tuple:
         """What fixes the model's structure; problems with equal keys can share a model."""
+        return (*self.multiplier_key(), tuple(_constraint_kind(c) for c in self.path_constraints))
+
+    def multiplier_key(self) -> tuple:
+        """The structure apart from the path constraints: problems with equal keys have the
+        same variables and equations of motion, so one's multipliers (matched by component
+        name; new constraints start at 0) can warm-start the other."""
         return (
             self.vehicle,
             self.planet,
             self.objective,
             tuple(sorted(self.objective_options.items())),
             self.mesh,
-            tuple(_constraint_kind(c) for c in self.path_constraints),
             self.control_smoothing,
         )
 

@@ -96,7 +96,9 @@ def test_lowering_a_limit_clones_and_warm_starts(unconstrained):
         changes=dict(path_constraints=(HeatRateLimit(model="sutton_graves", maximum=3.5e6),)),
     ))
     assert second.converged and second.model_origin == "cloned" and second.solve.warm_started
-    assert first.solve.warm_started is False
+    # adding the path constraint builds a new model, warm-started from the seed's multipliers
+    # (same vehicle, objective and mesh; the new constraint's start at 0)
+    assert first.model_origin == "built" and first.solve.warm_started
 
 
 def test_dynamic_pressure_limit_holds_everywhere(unconstrained):

@@ -53,6 +53,13 @@ def test_every_step_converges(thesis):
     assert all(o.solve.status.value == "optimal" for o in result.outcomes[1:])
 
 
+def test_multipliers_carry_over_only_within_one_problem(thesis):
+    """Step 2 (new objective) and Step 3 (new vehicle) start without multipliers: the
+    previous step's duals belong to a different problem."""
+    result, _ = thesis
+    assert [o.solve.warm_started for o in result.outcomes[1:]] == [False, False, False]
+
+
 def test_final_conditions_hold(thesis):
     result, _ = thesis
     for outcome in result.outcomes[1:]:
