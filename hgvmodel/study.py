@@ -116,6 +116,11 @@ def run_study(
     if max_solve_seconds is not None:
         require_positive("max_solve_seconds", max_solve_seconds, "s")
         solver = replace(solver, max_wall_time_s=float(max_solve_seconds))
+        selected = [  # steps with their own IPOPT settings get the cap too
+            replace(step, solver=replace(step.solver, max_wall_time_s=float(max_solve_seconds)))
+            if getattr(step, "solver", None) is not None else step
+            for step in selected
+        ]
     positions = {step.name: position for position, step in enumerate(study.steps)}
     store = StepStore(Path(out) / "steps", fresh=fresh, positions=positions) if out is not None else None
     manager = ContinuationManager(solver=solver, progress=progress, store=store)

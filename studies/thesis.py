@@ -17,6 +17,7 @@ import pandas as pd
 from hgvmodel.continuation import Propagate, Solve
 from hgvmodel.problem import Bounds, BoundaryConditions, GlideProblem, Mesh
 from hgvmodel.results import heat_rates
+from hgvmodel.solver import SolverOptions
 from hgvmodel.vehicle import CAV, HARV
 
 HEATING_MODELS = ("chapman", "sutton_graves", "galman")
@@ -28,6 +29,10 @@ LIMIT_SEARCH_MAX_ITERATIONS = 200
 #: 0.6 s / 38; 1e-2 -> 2.5 s / 144, 7.6 s / 576, 0.5 s / 35, with the same Step-1 optimum.
 #: Continuation seeds are close to the solution, so a smaller start is the better fit.
 COLD_MU_INIT = 1.0e-2
+#: Step 2's own initial barrier parameter. Measured (50x3, three runs on two code versions):
+#: 1e-2 -> 282 iterations, 3.2-5.6 s; 1e-3 -> 203-209 iterations, 1.6-2.3 s, the same optimum
+#: (objective -8.721352). Step 1's optimum is worse at 1e-3 (4.4976 rad), so only Step 2.
+STEP2_MU_INIT = 1.0e-3
 #: IPOPT iteration budget of a cold start: the whole continuation path to Step 7 takes
 #: ~850 iterations (measured), so a cold start gets more than that.
 COLD_START_MAX_ITERATIONS = 1500
@@ -100,6 +105,7 @@ def steps(mesh: Mesh | None = None) -> list:
                 initial=BoundaryConditions(altitude=INITIAL_ALTITUDE_M),
                 control_smoothing=0.0,  # below 66 km the bank acts
             ),
+            solver=SolverOptions(mu_init=STEP2_MU_INIT),
         ),
         Solve(name=STEP3, number=3, changes=dict(vehicle=HARV)),
         *heat_limit_steps(),
@@ -204,7 +210,6 @@ def analyses(result):
     """Tables of the full study: Tables 8-9, lowest limits and their frontier, cold starts."""
     from hgvmodel.cold_start import compare_cold_starts, seed_chain
     from hgvmodel.limit_search import LimitSearch, lowest_limit
-    from hgvmodel.solver import SolverOptions
 
     tables = {"table8": table8(result), "table9": table9(result)}
     frontiers, colds = [], []
@@ -233,7 +238,6 @@ def analyses(result):
 
 def study(mesh: Mesh | None = None):
     """The thesis continuation study as a :class:`hgvmodel.study.Study`."""
-    from hgvmodel.solver import SolverOptions
     from hgvmodel.study import Study
 
     from hgvmodel_studies import thesis_report

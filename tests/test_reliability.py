@@ -228,3 +228,12 @@ def test_malformed_step_and_solver_settings(make, field):
     with pytest.raises(InputError) as caught:
         make()
     assert field in str(caught.value)
+
+
+def test_max_solve_seconds_caps_steps_with_their_own_solver():
+    study = Study(name="capped", description="one step with its own IPOPT settings",
+                  steps=(Solve(name="own settings", problem=UNCONSTRAINED,
+                               solver=SolverOptions(mu_init=1e-2)),))
+    result = run_study(study, None, figures=False, progress=None, max_solve_seconds=1e-3)
+    (outcome,) = result.outcomes
+    assert outcome.attempts[0]["status"] == "time_limit"
