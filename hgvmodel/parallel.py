@@ -29,3 +29,4 @@ def map_in_pool(function, items: list, workers: int = 2) -> list:
         return [function(item) for item in items]
     with pool:
         return list(pool.map(function, items, chunksize=max(1, len(items) // (4 * workers))))
+

@@ -213,6 +213,9 @@ def write_products(result: StudyResult, out: Path, *, figures: bool) -> None:
     for name, table in result.tables.items():
         atomic_write_csv(out / "tables" / f"{name}.csv", table)
     started = time.perf_counter()
+    if figures:  # loaded once here, not in every forked worker
+        import matplotlib.backends.backend_agg  # noqa: F401
+        import matplotlib.figure  # noqa: F401
     jobs = verification_figure_jobs(result, out / "figures" / "verification") if figures else []
     pool = fork_pool(workers=1) if len(jobs) > 1 else None
     try:
