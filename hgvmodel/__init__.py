@@ -4,3 +4,7 @@ The package imports nothing heavy at start-up; import submodules or use the name
 """
 
 __version__ = "0.1.0"
+
+from .lean_imports import skip_pyomo_scipy_extras as _skip_pyomo_scipy_extras
+
+_skip_pyomo_scipy_extras()
