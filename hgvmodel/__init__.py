@@ -1,6 +1,8 @@
 """hgvmodel: hypersonic glide trajectory optimization by collocation and continuation.
 
-The package imports nothing heavy at start-up; import submodules or use the names below.
+The package imports nothing heavy at start-up (only Pyomo's small dependency module, to keep
+Pyomo from importing unused SciPy modules: see :mod:`hgvmodel.lean_imports`); import the
+submodules you need.
 """
 
 __version__ = "0.1.0"
