@@ -42,8 +42,9 @@ First guess
 The first solve starts from :func:`hgvmodel.transcription.default_guess`: states linear
 between the fixed boundary values (free ones at mid-bounds), bank 0, and angle of attack at
 the maximum lift-to-drag ratio, 17.4 deg (Betts' usual guess angle). Measured with it
-(unconstrained): 25 and 50 elements converge to Betts' optimum in 65 and 112 IPOPT
-iterations. Alternatives tried at 50 elements: Betts' bank guess (beta -75 deg -> 0, i.e.
+(unconstrained): 25 and 50 elements converge to Betts' optimum in 55 and 59 IPOPT
+iterations (65 and 112 before the derivative variables were eliminated; the alternatives
+below were measured then). Alternatives tried at 50 elements: Betts' bank guess (beta -75 deg -> 0, i.e.
 sigma 75 deg -> 0) with dymos' linear states converges to the same optimum (176
 iterations); the same bank guess with the mid-bound states ends at a worse local optimum
 (33.90 deg, re-propagation error 8e-2); an angle of attack of 0 (negative lift,

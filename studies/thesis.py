@@ -28,6 +28,7 @@ LIMIT_SEARCH_MAX_ITERATIONS = 200
 #: Steps 1-3 (CPU s, IPOPT iterations): IPOPT's default 0.1 -> 8.7 s / 420, 16.6 s / 417,
 #: 0.6 s / 38; 1e-2 -> 2.5 s / 144, 7.6 s / 576, 0.5 s / 35, with the same Step-1 optimum.
 #: Continuation seeds are close to the solution, so a smaller start is the better fit.
+#: (Measured with derivative variables and without Step 1's smoothing; now Step 1 takes 42.)
 COLD_MU_INIT = 1.0e-2
 #: Step 2's own initial barrier parameter. Measured (50x3, three runs on two code versions):
 #: 1e-2 -> 282 iterations, 3.2-5.6 s; 1e-3 -> 203-209 iterations, 1.6-2.3 s, the same optimum
