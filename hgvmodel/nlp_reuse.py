@@ -30,6 +30,9 @@ class NLPRecord:
     constraint_names: tuple[str, ...]
     constraint_bounds: np.ndarray  # (n, 2): Pyomo-level (lb, ub) when written, +-inf if none
 
+    def __deepcopy__(self, memo):  # any model.clone() shares it; the signature guards reuse
+        return self
+
 
 def nlp_for(model):
     """``(nlp, reused)``: the recorded NLP adapted to ``model`` when the NL file would be the
@@ -53,13 +56,6 @@ def nlp_for(model):
     )
     setattr(model, _RECORD, record)
     return nlp, False
-
-
-def share_record(model, memo: dict) -> None:
-    """Let ``model.clone(memo=memo)`` share (not copy) the model's NLP record."""
-    record = getattr(model, _RECORD, None)
-    if record is not None:
-        memo[id(record)] = record
 
 
 def structure_signature(model) -> tuple:

@@ -236,6 +236,9 @@ class GlideProblem:
             elif not isinstance(constraint, DynamicPressureLimit | NormalLoadLimit):
                 raise InputError(f"unknown path constraint {constraint!r}")
 
+    def __deepcopy__(self, memo) -> GlideProblem:  # immutable: a model's clone shares it
+        return self
+
     def with_changes(self, **changes) -> GlideProblem:
         """A copy with some fields replaced (validated again)."""
         return replace(self, **changes)

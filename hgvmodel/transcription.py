@@ -215,12 +215,7 @@ def _check_plugins_at_guess(model, problem: GlideProblem) -> None:
 
 def clone_model(model):
     """A deep copy of ``model`` sharing its (immutable) problem description."""
-    from .nlp_reuse import share_record
-
-    problem = model.hgv_problem
-    memo = {id(problem): problem}
-    share_record(model, memo)
-    return model.clone(memo=memo)
+    return model.clone()  # the problem and the NLP record are immutable and shared
 
 
 def apply_problem_data(model, problem: GlideProblem) -> None:

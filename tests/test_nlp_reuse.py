@@ -86,3 +86,13 @@ def test_a_new_fixed_value_gets_a_new_nlp(solved_heat_limited):
     assert not outcome.nlp_reused
     assert outcome.converged
     assert clone.altitude[clone.tau.first()].value * 1e3 == pytest.approx(initial["altitude"])
+
+
+def test_a_plain_pyomo_clone_shares_the_problem_and_the_record(solved_heat_limited):
+    from hgvmodel import nlp_reuse
+
+    problem, model, _ = solved_heat_limited
+    clone = model.clone()
+    assert clone.hgv_problem is problem
+    assert getattr(clone, nlp_reuse._RECORD) is getattr(model, nlp_reuse._RECORD)
+    np.testing.assert_array_equal(_values(clone), _values(model))
