@@ -29,33 +29,43 @@ class NLPRecord:
     variable_names: tuple[str, ...]
     constraint_names: tuple[str, ...]
     constraint_bounds: np.ndarray  # (n, 2): Pyomo-level (lb, ub) when written, +-inf if none
+    # where the NLP's variables and constraints sit among the model's (clones keep the order)
+    variable_positions: tuple[int, ...]
+    constraint_positions: tuple[int, ...]
 
     def __deepcopy__(self, memo):  # any model.clone() shares it; the signature guards reuse
         return self
 
 
 def nlp_for(model):
-    """``(nlp, reused)``: the recorded NLP adapted to ``model`` when the NL file would be the
-    same up to bounds, else a new ``PyomoNLP`` (recorded on ``model`` for its clones)."""
+    """``(nlp, record, reused)``: the recorded NLP adapted to ``model`` when the NL file would
+    be the same up to bounds, else a new ``PyomoNLP`` (recorded on ``model`` for its clones).
+    ``record.variable_names`` / ``constraint_names`` name the NLP's variables and constraints
+    in its order (computed once per record)."""
     record = getattr(model, _RECORD, None)
     signature = structure_signature(model)
     if record is not None and record.signature == signature:
         reused = ReusedNLP.adapt(record, model)
         if reused is not None:
-            return reused, True
+            return reused, record, True
     from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
 
     nlp = PyomoNLP(model)
-    constraints = nlp.get_pyomo_constraints()
+    variables, constraints = nlp.get_pyomo_variables(), nlp.get_pyomo_constraints()
+    all_variables, all_constraints = _components(model)
+    variable_index = {id(v): i for i, v in enumerate(all_variables)}
+    constraint_index = {id(c): i for i, c in enumerate(all_constraints)}
     record = NLPRecord(
         nlp=nlp,
         signature=signature,
-        variable_names=tuple(v.name for v in nlp.get_pyomo_variables()),
+        variable_names=tuple(v.name for v in variables),
         constraint_names=tuple(c.name for c in constraints),
         constraint_bounds=_constraint_bounds(constraints),
+        variable_positions=tuple(variable_index[id(v)] for v in variables),
+        constraint_positions=tuple(constraint_index[id(c)] for c in constraints),
     )
     setattr(model, _RECORD, record)
-    return nlp, False
+    return nlp, record, False
 
 
 def structure_signature(model) -> tuple:
@@ -82,8 +92,9 @@ class ReusedNLP:
     """A recorded NLP seen through another (cloned) model: that model's variables,
     constraints, bounds and initial point; evaluations by the recorded NLP."""
 
-    def __init__(self, nlp, variables, constraints, primal_bounds, constraint_bounds, x0):
-        self._nlp = nlp
+    def __init__(self, record, variables, constraints, primal_bounds, constraint_bounds, x0):
+        self._record = record
+        self._nlp = record.nlp
         self._variables = variables
         self._constraints = constraints
         self._primals_lb, self._primals_ub = primal_bounds
@@ -92,17 +103,9 @@ class ReusedNLP:
 
     @classmethod
     def adapt(cls, record: NLPRecord, model) -> ReusedNLP | None:
-        import pyomo.environ as pyo
-
-        variables_by_name = {v.name: v for v in model.component_data_objects(pyo.Var)}
-        constraints_by_name = {
-            c.name: c for c in model.component_data_objects(pyo.Constraint, active=True)
-        }
-        try:
-            variables = [variables_by_name[name] for name in record.variable_names]
-            constraints = [constraints_by_name[name] for name in record.constraint_names]
-        except KeyError:
-            return None
+        all_variables, all_constraints = _components(model)
+        variables = [all_variables[i] for i in record.variable_positions]
+        constraints = [all_constraints[i] for i in record.constraint_positions]
         nlp = record.nlp
         # the NL file may have moved constants of a body into its bounds: shift the written
         # bounds by the change of the Pyomo-level bounds
@@ -119,7 +122,7 @@ class ReusedNLP:
         primal_lb = np.array([-np.inf if v.lb is None else v.lb for v in variables], dtype=float)
         primal_ub = np.array([np.inf if v.ub is None else v.ub for v in variables], dtype=float)
         x0 = np.array([0.0 if v.value is None else v.value for v in variables], dtype=float)
-        return cls(nlp, variables, constraints, (primal_lb, primal_ub), (lower, upper), x0)
+        return cls(record, variables, constraints, (primal_lb, primal_ub), (lower, upper), x0)
 
     def __getattr__(self, name):
         return getattr(self._nlp, name)
@@ -144,6 +147,14 @@ class ReusedNLP:
 
     def get_pyomo_constraints(self):
         return self._constraints
+
+
+def _components(model) -> tuple[list, list]:
+    """The model's variables and active constraints, in declaration order."""
+    import pyomo.environ as pyo
+
+    return (list(model.component_data_objects(pyo.Var)),
+            list(model.component_data_objects(pyo.Constraint, active=True)))
 
 
 def _constraint_bounds(constraints) -> np.ndarray:
