@@ -28,7 +28,9 @@ from .propagation import constant_controls, propagate
 from .solver import SolveResult, SolverOptions, solve
 from .step_store import StepStore, step_key
 from .trajectory import Trajectory
-from .transcription import apply_problem_data, build_model, clone_model, trajectory_from_model
+from .transcription import (
+    apply_problem_data, build_model, clone_model, reinitialized_clone, trajectory_from_model,
+)
 from .validation import InputError, require_positive, require_range
 from .vehicle import Vehicle
 
@@ -166,7 +168,7 @@ class StepOutcome:
     problem: GlideProblem | None = None
     solve: SolveResult | None = None
     model: object | None = None
-    model_origin: str = ""  # "built" | "cloned"
+    model_origin: str = ""  # "built" | "cloned" | "reinitialized"
     description: str = ""
 
     seed: str = ""
@@ -363,7 +365,8 @@ class ContinuationManager:
         for alternative in () if result.converged else self.retry.alternative_solvers:
             rebuilt_seed = StepOutcome(**{**seed.__dict__, "model": None}) if seed else None
             model, result, origin = self._attempt(
-                problem, rebuilt_seed, alternative, attempts, f"alternative IPOPT {alternative.extra}"
+                problem, rebuilt_seed, alternative, attempts, f"alternative IPOPT {alternative.extra}",
+                fresh=True,
             )
             if result.converged:
                 break
@@ -400,8 +403,10 @@ class ContinuationManager:
         )
         return self._attempt(problem, halfway, options, attempts, "from the intermediate solution")
 
-    def _attempt(self, problem, seed, options, attempts, description):
-        """One solve of ``problem`` seeded by ``seed``: clone when possible, else build."""
+    def _attempt(self, problem, seed, options, attempts, description, fresh=False):
+        """One solve of ``problem`` seeded by ``seed``: clone the seed's model when it has the
+        same structure; else clone an earlier step's model of that structure and reinitialize
+        it from the seed's trajectory (as building would, cheaper); else (or ``fresh``) build."""
         same_structure = (
             seed is not None and seed.problem is not None
             and seed.problem.structure_key() == problem.structure_key()
@@ -411,8 +416,14 @@ class ContinuationManager:
             apply_problem_data(model, problem)
             origin = "cloned"
         else:
-            model = build_model(problem, seed.trajectory if seed is not None else None)
-            origin = "built"
+            donor = None if fresh or seed is None or seed.trajectory is None else (
+                self._model_of_structure(problem.structure_key()))
+            if donor is not None:
+                model = reinitialized_clone(donor, problem, seed.trajectory)
+                origin = "reinitialized"
+            else:
+                model = build_model(problem, seed.trajectory if seed is not None else None)
+                origin = "built"
         # a seed of the same problem apart from its path constraints warm-starts too:
         # measured on the shuttle's heat-limited step, 43 -> 14 IPOPT iterations
         transferable = (
@@ -424,6 +435,13 @@ class ContinuationManager:
         attempts.append({"attempt": description, "status": result.status.value,
                          "iterations": result.iterations, "model": origin})
         return model, result, origin
+
+    def _model_of_structure(self, key):
+        """The model of the latest solved step whose problem has structure ``key``, if any."""
+        for outcome in reversed(self.outcomes):
+            if outcome.model is not None and outcome.problem.structure_key() == key:
+                return outcome.model
+        return None
 
     def _say(self, message: str) -> None:
         if self.progress is not None:

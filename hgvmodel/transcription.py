@@ -213,6 +213,17 @@ def _check_plugins_at_guess(model, problem: GlideProblem) -> None:
             )
 
 
+def reinitialized_clone(donor, problem: GlideProblem, guess: Trajectory):
+    """A clone of ``donor`` (a model of the same structure) set up for ``problem`` and
+    initialized from ``guess``: the model :func:`build_model` would give, without building it
+    (and, via :mod:`.nlp_reuse`, usually without writing a new NL file)."""
+    model = clone_model(donor)
+    apply_problem_data(model, problem)
+    initialize(model, guess)
+    _check_plugins_at_guess(model, problem)
+    return model
+
+
 def clone_model(model):
     """A deep copy of ``model`` sharing its (immutable) problem description."""
     return model.clone()  # the problem and the NLP record are immutable and shared

@@ -146,3 +146,30 @@ def test_piecewise_constant_control_option(unconstrained):
         inside = (trajectory.time > start + 1e-9) & (trajectory.time <= end + 1e-9)
         assert np.ptp(bank[inside]) < 1e-9
     assert verify(trajectory, HARV, outcome.planet).max_state_error < 1e-4
+
+
+def test_a_second_model_of_a_structure_is_a_reinitialized_clone():
+    """Two limit branches off the same seed: the second one's model is the first one's,
+    cloned and reinitialized from the seed instead of built; it reaches the optimum that a
+    newly built model reaches from the same seed and multipliers."""
+    from hgvmodel.solver import solve
+    from hgvmodel.transcription import build_model
+
+    manager = ContinuationManager()
+    manager.run([GUESS, Solve(name="free", problem=UNCONSTRAINED)])
+    first = _limited(manager, "limit a", HeatRateLimit(model="chapman", maximum=4.0e6))
+    second = _limited(manager, "limit b", HeatRateLimit(model="chapman", maximum=3.0e6))
+    assert first.model_origin == "built" and second.model_origin == "reinitialized"
+    assert second.model is not first.model
+    free = manager.outcome("free")
+    built = build_model(second.problem, free.trajectory)
+    reference = solve(built, manager.solver, free.solve.multipliers)
+    assert reference.converged
+    assert second.solve.objective == pytest.approx(reference.objective, rel=1e-7)
+    # the donor model keeps its own problem and solution
+    from hgvmodel.transcription import trajectory_from_model
+
+    assert first.model.component("heat_rate_max_chapman").value == 4.0e6
+    now = trajectory_from_model(first.model)
+    for name, values in first.trajectory.states.items():
+        np.testing.assert_array_equal(now.states[name], values)
