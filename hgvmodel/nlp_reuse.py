@@ -43,16 +43,16 @@ def nlp_for(model):
     ``record.variable_names`` / ``constraint_names`` name the NLP's variables and constraints
     in its order (computed once per record)."""
     record = getattr(model, _RECORD, None)
-    signature = structure_signature(model)
+    all_variables, all_constraints = _components(model)
+    signature = structure_signature(model, all_variables, all_constraints)
     if record is not None and record.signature == signature:
-        reused = ReusedNLP.adapt(record, model)
+        reused = ReusedNLP.adapt(record, all_variables, all_constraints)
         if reused is not None:
             return reused, record, True
     from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
 
     nlp = PyomoNLP(model)
     variables, constraints = nlp.get_pyomo_variables(), nlp.get_pyomo_constraints()
-    all_variables, all_constraints = _components(model)
     variable_index = {id(v): i for i, v in enumerate(all_variables)}
     constraint_index = {id(c): i for i, c in enumerate(all_constraints)}
     record = NLPRecord(
@@ -68,16 +68,15 @@ def nlp_for(model):
     return nlp, record, False
 
 
-def structure_signature(model) -> tuple:
+def structure_signature(model, variables: list, constraints: list) -> tuple:
     """What fixes the NL file apart from bounds: fixed variables and their values, active
-    constraints and objectives, and mutable parameters other than the bound parameters."""
+    constraints and objectives, and mutable parameters other than the bound parameters.
+    ``variables`` and ``constraints`` are the model's (see :func:`_components`)."""
     import pyomo.environ as pyo
 
     bound_parameters = getattr(model, "hgv_bound_parameters", frozenset())
-    fixed = tuple(
-        (v.name, v.value) for v in model.component_data_objects(pyo.Var) if v.fixed
-    )
-    constraints = tuple(c.name for c in model.component_data_objects(pyo.Constraint, active=True))
+    fixed = tuple((v.name, v.value) for v in variables if v.fixed)
+    active = tuple(c.name for c in constraints)
     objectives = tuple(o.name for o in model.component_data_objects(pyo.Objective, active=True))
     parameters = tuple(
         (p.name, p.value)
@@ -85,16 +84,15 @@ def structure_signature(model) -> tuple:
         if component.mutable and component.local_name not in bound_parameters
         for p in component.values()
     )
-    return fixed, constraints, objectives, parameters
+    return fixed, active, objectives, parameters
 
 
 class ReusedNLP:
     """A recorded NLP seen through another (cloned) model: that model's variables,
     constraints, bounds and initial point; evaluations by the recorded NLP."""
 
-    def __init__(self, record, variables, constraints, primal_bounds, constraint_bounds, x0):
-        self._record = record
-        self._nlp = record.nlp
+    def __init__(self, nlp, variables, constraints, primal_bounds, constraint_bounds, x0):
+        self._nlp = nlp
         self._variables = variables
         self._constraints = constraints
         self._primals_lb, self._primals_ub = primal_bounds
@@ -102,8 +100,8 @@ class ReusedNLP:
         self._x0 = x0
 
     @classmethod
-    def adapt(cls, record: NLPRecord, model) -> ReusedNLP | None:
-        all_variables, all_constraints = _components(model)
+    def adapt(cls, record: NLPRecord, all_variables: list, all_constraints: list) -> ReusedNLP | None:
+        """The record's NLP for the model whose :func:`_components` are given, or None."""
         variables = [all_variables[i] for i in record.variable_positions]
         constraints = [all_constraints[i] for i in record.constraint_positions]
         nlp = record.nlp
@@ -122,7 +120,7 @@ class ReusedNLP:
         primal_lb = np.array([-np.inf if v.lb is None else v.lb for v in variables], dtype=float)
         primal_ub = np.array([np.inf if v.ub is None else v.ub for v in variables], dtype=float)
         x0 = np.array([0.0 if v.value is None else v.value for v in variables], dtype=float)
-        return cls(record, variables, constraints, (primal_lb, primal_ub), (lower, upper), x0)
+        return cls(nlp, variables, constraints, (primal_lb, primal_ub), (lower, upper), x0)
 
     def __getattr__(self, name):
         return getattr(self._nlp, name)

@@ -177,7 +177,6 @@ def solve(model, options: SolverOptions | None = None, multipliers: Multipliers 
     options = options or SolverOptions()
     started = time.perf_counter()
     nlp, record, reused = nlp_for(model)
-    names = (record.variable_names, record.constraint_names)
     iterations = [0]
     problem = _timed_problem_class()(nlp, intermediate_callback=_iteration_counter(iterations))
     warm = bool(options.warm_start and multipliers is not None)
@@ -186,7 +185,7 @@ def solve(model, options: SolverOptions | None = None, multipliers: Multipliers 
     x0 = nlp.init_primals()
     lagrange, lower, upper = ([], [], [])
     if warm:
-        lagrange, lower, upper = _multiplier_vectors(names, multipliers)
+        lagrange, lower, upper = _multiplier_vectors(record, multipliers)
     setup_done = time.perf_counter()
     try:
         x, info = problem.solve(x0, lagrange=lagrange, zl=lower, zu=upper)
@@ -203,7 +202,7 @@ def solve(model, options: SolverOptions | None = None, multipliers: Multipliers 
     message = info["status_msg"]
     if isinstance(message, bytes):
         message = message.decode()
-    result_multipliers = _multiplier_dicts(names, info)
+    result_multipliers = _multiplier_dicts(record, info)
     problem.close()
     return SolveResult(
         status, int(info["status"]), str(message), int(iterations[0]), _objective(model, info),
@@ -265,8 +264,8 @@ def _load_primals(nlp, x) -> None:
         variable.set_value(value, skip_validation=True)
 
 
-def _multiplier_dicts(names, info) -> Multipliers:
-    variables, constraints = names
+def _multiplier_dicts(record, info) -> Multipliers:
+    variables, constraints = record.variable_names, record.constraint_names
     return Multipliers(
         constraints=dict(zip(constraints, np.asarray(info["mult_g"], dtype=float))),
         lower_bounds=dict(zip(variables, np.asarray(info["mult_x_L"], dtype=float))),
@@ -274,8 +273,8 @@ def _multiplier_dicts(names, info) -> Multipliers:
     )
 
 
-def _multiplier_vectors(names, multipliers: Multipliers):
-    variables, constraints = names
+def _multiplier_vectors(record, multipliers: Multipliers):
+    variables, constraints = record.variable_names, record.constraint_names
     lagrange = np.array([multipliers.constraints.get(name, 0.0) for name in constraints])
     lower = np.array([multipliers.lower_bounds.get(name, 0.0) for name in variables])
     upper = np.array([multipliers.upper_bounds.get(name, 0.0) for name in variables])

@@ -46,7 +46,7 @@ seed's NLP (:mod:`hgvmodel.nlp_reuse`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -143,9 +143,7 @@ def build_model(problem: GlideProblem, guess: Trajectory | None = None):
         objective = objective + model.control_smoothing
     model.objective = pyo.Objective(expr=objective, sense=pyo.minimize)
     model.hgv_problem = problem  # plain attribute: read by solver, continuation, results
-    apply_problem_data(model, problem)
-    initialize(model, guess if guess is not None else default_guess(problem))
-    _check_plugins_at_guess(model, problem)
+    _set_up(model, problem, guess if guess is not None else default_guess(problem))
     return model
 
 
@@ -218,10 +216,16 @@ def reinitialized_clone(donor, problem: GlideProblem, guess: Trajectory):
     initialized from ``guess``: the model :func:`build_model` would give, without building it
     (and, via :mod:`.nlp_reuse`, usually without writing a new NL file)."""
     model = clone_model(donor)
+    _set_up(model, problem, guess)
+    return model
+
+
+def _set_up(model, problem: GlideProblem, guess: Trajectory) -> None:
+    """Bounds, fixed values and limits of ``problem``, the values of ``guess``, and a check
+    that the plugins give finite values there."""
     apply_problem_data(model, problem)
     initialize(model, guess)
     _check_plugins_at_guess(model, problem)
-    return model
 
 
 def clone_model(model):
@@ -360,6 +364,7 @@ class TranscriptionContext:
 
     problem: GlideProblem
     model: object
+    _rates: dict = field(default_factory=dict, init=False, repr=False)  # see rates()
 
     @property
     def vehicle(self):
@@ -383,12 +388,11 @@ class TranscriptionContext:
     def rates(self, point) -> State:
         """The equations of motion at normalized time ``point`` [SI per second], built once per
         point and shared by the six ODE rows."""
-        cache = self.__dict__.setdefault("_rates", {})
-        if point not in cache:
-            cache[point] = state_derivatives(
+        if point not in self._rates:
+            self._rates[point] = state_derivatives(
                 self.state(point), self.controls(point), self.vehicle, self.planet, xp=PYOMO
             )
-        return cache[point]
+        return self._rates[point]
 
     def controls(self, point) -> Controls:
         """The controls at normalized time ``point`` [rad]."""
