@@ -7,12 +7,16 @@ For each solve step the manager
 1. derives the step's :class:`~hgvmodel.problem.GlideProblem`;
 2. *clones* the previous solved model when only bounds, boundary values or limits change
    (same :meth:`~hgvmodel.problem.GlideProblem.structure_key`), or *builds* a new model when
-   the structure changes (vehicle, objective, mesh, path-constraint kinds);
+   the structure changes (vehicle, objective, mesh, path-constraint kinds). In
+   :meth:`ContinuationManager.run`, a step that is the last one its seed seeds solves the
+   seed's model itself instead of a clone (``model_origin == "reused"``; the seed outcome's
+   ``model`` becomes ``None``) unless the manager has ``keep_models=True``;
 3. initializes every variable from the previous solution (a clone keeps them; a new model
    interpolates the previous trajectory in normalized time) and warm-starts IPOPT with the
    previous multipliers when the model was cloned;
-4. solves and records the outcome. A step that does not converge ends the study: its
-   result is never passed on as a solution.
+4. solves and records the outcome. A step that does not converge is retried (see
+   :class:`RetryPolicy`); its result is never passed on as a solution, and the steps it
+   seeds are skipped while other branches go on.
 """
 
 from __future__ import annotations
@@ -168,7 +172,7 @@ class StepOutcome:
     problem: GlideProblem | None = None
     solve: SolveResult | None = None
     model: object | None = None
-    model_origin: str = ""  # "built" | "cloned" | "reinitialized"
+    model_origin: str = ""  # "built" | "cloned" | "reused" | "reinitialized"
     description: str = ""
 
     seed: str = ""
@@ -215,6 +219,12 @@ class ContinuationManager:
     A step whose seed did not produce a usable solution is recorded as skipped; steps on
     other branches go on. A failed step is retried per ``retry``. With a ``store``, every
     finished step is written to disk and a matching stored step is loaded instead of solved.
+
+    :meth:`run` knows which later steps each step seeds: the last of them solves the seed's
+    model in place rather than a clone of it (a clone costs ~0.1 s at 50 x 3; the result is
+    the same, as the model is the clone's exact original), and the seed outcome then has
+    ``model=None``. ``keep_models=True`` keeps every step's model (clones throughout).
+    :meth:`run_step` alone cannot know what comes later and always clones.
     """
 
     solver: SolverOptions = field(default_factory=SolverOptions)
@@ -223,6 +233,9 @@ class ContinuationManager:
     retry: RetryPolicy = field(default_factory=RetryPolicy)
     store: StepStore | None = None
     keys: dict[str, str] = field(default_factory=dict)
+    keep_models: bool = False
+    #: seed name -> how many steps passed to :meth:`run` that it seeds have not started yet
+    _unstarted_seedings: dict[str, int] = field(default_factory=dict, repr=False)
 
     def run(self, steps: list[Step]) -> list[StepOutcome]:
         if not steps:
@@ -242,6 +255,12 @@ class ContinuationManager:
                 raise InputError(
                     f"step '{step.name}' is seeded by '{seed}', which is not an earlier step"
                 )
+        previous = self.outcomes[-1].name if self.outcomes else None
+        for step in steps:
+            seed = (step.seed or previous) if isinstance(step, Solve) else None
+            if seed is not None:
+                self._unstarted_seedings[seed] = self._unstarted_seedings.get(seed, 0) + 1
+            previous = step.name
         for step in steps:
             self.run_step(step)
         return self.outcomes
@@ -258,8 +277,12 @@ class ContinuationManager:
         label = f"step {number} ({step.name})"
         started = time.perf_counter()
         seed = None
+        last_seeding = False
         if isinstance(step, Solve):
             seed = self.outcome(step.seed) if step.seed else (self.outcomes[-1] if self.outcomes else None)
+            if seed is not None and seed.name in self._unstarted_seedings:
+                self._unstarted_seedings[seed.name] -= 1
+                last_seeding = self._unstarted_seedings[seed.name] == 0 and not self.keep_models
         if seed is not None and not seed.usable:
             outcome = StepOutcome(
                 index, number, step.name, "skipped", f"skipped: seed '{seed.name}' failed",
@@ -277,7 +300,8 @@ class ContinuationManager:
                 if isinstance(step, Propagate):
                     outcome = self._propagate(index, number, step, started)
                 else:
-                    outcome = self._solve_with_retries(index, number, step, seed, problem, started)
+                    outcome = self._solve_with_retries(index, number, step, seed, problem, started,
+                                                       take_seed_model=last_seeding)
                     if step.refine is not None and outcome.usable:
                         outcome = self._refine(outcome, step, started)
                 self._save(index, outcome, key)
@@ -355,10 +379,12 @@ class ContinuationManager:
             trajectory, step.vehicle, step.planet,
         )
 
-    def _solve_with_retries(self, index, number, step, seed, problem, started) -> StepOutcome:
+    def _solve_with_retries(self, index, number, step, seed, problem, started,
+                            take_seed_model=False) -> StepOutcome:
         options = step.solver or self.solver
         attempts: list[dict] = []
-        model, result, origin = self._attempt(problem, seed, options, attempts, "as given")
+        model, result, origin = self._attempt(problem, seed, options, attempts, "as given",
+                                              take_seed_model=take_seed_model)
         if not result.converged and seed is not None and seed.problem is not None:
             model, result, origin = self._bisect(problem, seed, options, attempts, model, result,
                                                  origin, self.retry.bisections)
@@ -403,18 +429,24 @@ class ContinuationManager:
         )
         return self._attempt(problem, halfway, options, attempts, "from the intermediate solution")
 
-    def _attempt(self, problem, seed, options, attempts, description, fresh=False):
+    def _attempt(self, problem, seed, options, attempts, description, fresh=False,
+                 take_seed_model=False):
         """One solve of ``problem`` seeded by ``seed``: clone the seed's model when it has the
-        same structure; else clone an earlier step's model of that structure and reinitialize
-        it from the seed's trajectory (as building would, cheaper); else (or ``fresh``) build."""
+        same structure (or, with ``take_seed_model``, solve that model itself); else clone an
+        earlier step's model of that structure and reinitialize it from the seed's trajectory
+        (as building would, cheaper); else (or ``fresh``) build."""
         same_structure = (
             seed is not None and seed.problem is not None
             and seed.problem.structure_key() == problem.structure_key()
         )
         if same_structure and seed.model is not None:
-            model = clone_model(seed.model)
+            if take_seed_model:
+                model, seed.model = seed.model, None
+                origin = "reused"
+            else:
+                model = clone_model(seed.model)
+                origin = "cloned"
             apply_problem_data(model, problem)
-            origin = "cloned"
         else:
             donor = None if fresh or seed is None or seed.trajectory is None else (
                 self._model_of_structure(problem.structure_key()))

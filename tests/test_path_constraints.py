@@ -148,6 +148,35 @@ def test_piecewise_constant_control_option(unconstrained):
     assert verify(trajectory, HARV, outcome.planet).max_state_error < 1e-4
 
 
+def test_the_last_step_a_seed_seeds_solves_the_seeds_model_in_place():
+    """In ``run``, the last of the steps seeded by a step takes that step's model instead of
+    a clone of it: the same iterations and optimum as a clone (the model is the clone's
+    exact original); the seed then holds no model. ``keep_models=True`` clones throughout."""
+
+    def limited(name, seed, maximum):
+        constraint = HeatRateLimit(model="chapman", maximum=maximum)
+        return Solve(name=name, seed=seed, changes=dict(path_constraints=(constraint,)))
+
+    def steps():
+        return [GUESS, Solve(name="free", problem=UNCONSTRAINED), limited("a", "free", 4.0e6),
+                limited("b", "a", 3.5e6), limited("c", "a", 3.0e6)]
+
+    handing, keeping = ContinuationManager(), ContinuationManager(keep_models=True)
+    handing.run(steps())
+    keeping.run(steps())
+    assert [o.model_origin for o in handing.outcomes[1:]] == ["built", "built", "cloned", "reused"]
+    assert [o.model_origin for o in keeping.outcomes[1:]] == ["built", "built", "cloned", "cloned"]
+    assert handing.outcome("a").model is None and keeping.outcome("a").model is not None
+    assert handing.outcome("free").model is not None  # "a" has a new structure: built
+    for name in ("a", "b", "c"):
+        ours, reference = handing.outcome(name), keeping.outcome(name)
+        assert ours.converged and reference.converged
+        assert ours.solve.iterations == reference.solve.iterations
+        assert ours.solve.objective == pytest.approx(reference.solve.objective, rel=1e-12)
+    speed = {name: handing.outcome(name).trajectory.states["speed"][0] for name in ("b", "c")}
+    assert speed["c"] < speed["b"]  # "c" was solved with its own, lower limit
+
+
 def test_a_second_model_of_a_structure_is_a_reinitialized_clone():
     """Two limit branches off the same seed: the second one's model is the first one's,
     cloned and reinitialized from the seed instead of built; it reaches the optimum that a
