@@ -7,8 +7,8 @@ settings as ``hgvmodel.solver.SolverOptions``:
 
 * 3 Radau IIA points per element, uniform elements on normalized time tau in [0, 1], free
   final time; collocation ``sum_j D[j, k] x_j / h = t_f f(x_k, u_k)`` at each point, the
-  state continuous across element boundaries (Pyomo.DAE's ``LAGRANGE-RADAU`` equations with
-  its derivative variables eliminated);
+  state continuous across element boundaries (Pyomo.DAE's ``LAGRANGE-RADAU`` equations
+  without derivative variables, as hgvmodel writes them);
 * states in km, rad, km/s, rad, rad, rad; controls bank and angle of attack [rad] at the
   collocation points (hgvmodel also has a control at tau = 0, tied to the first collocation
   point: the same NLP); final time in ks; the same bounds;

@@ -446,8 +446,8 @@ def item_peer(report: Report, repeats: int, state: dict, tmp: Path) -> None:
                   ["tool", "iterations", "model build [s]", "NLP set-up [s]",
                    "function evaluations [s]", "IPOPT + MUMPS [s]", "total [s]"], rows)
     report.notes.append(
-        f"NLP sizes at 50×3: hgvmodel (Pyomo.DAE collocation, derivative variables "
-        f"eliminated, fixed ends removed) {state['ours_nlp']}; CasADi peer {theirs['variables']} variables, "
+        f"NLP sizes at 50×3: hgvmodel (Pyomo.DAE collocation coefficients, no "
+        f"derivative variables, fixed ends removed) {state['ours_nlp']}; CasADi peer {theirs['variables']} variables, "
         f"{theirs['constraints']} constraints (bounds as constraints, as Opti passes them)."
     )
     item_ipopt_builds(report, repeats)

@@ -17,11 +17,13 @@ component                  unit               meaning
 ``bank[tau]``              rad                control ``sigma``
 ``angle_of_attack[tau]``   rad                control (only for alpha-dependent aerodynamics)
 ``final_time``             ks (1000 s)        free final time ``t_f``
-``d_<state>[tau]``         unit per unit tau  ``DerivativeVar`` of each state; eliminated
-                                              (in no active constraint, not in the NLP)
 ``ode_<state>[tau]``       --                 collocation equations ``sum_j adot_j x_j / h =
-                                              t_f f(x, u)`` (Pyomo.DAE's formula substituted
-                                              for ``d_x``; ``d_<state>_disc_eq`` deactivated)
+                                              t_f f(x, u)`` at each collocation point (the
+                                              coefficients of ``dae.collocation``; no
+                                              derivative variables, see
+                                              ``_add_collocation_equations``)
+``continuity_<state>[tau]`` --                Legendre only: the state at an element's end
+                                              is its polynomial's value there
 ``initial_<control>``      --                 control at ``tau = 0`` equals its value at the
                                               first collocation point (Radau leaves it free)
 ``heat_rate_<model>[tau]`` --                 ``q / q_ref`` in [q_min / q_ref, q_max / q_ref];
@@ -88,19 +90,10 @@ def build_model(problem: GlideProblem, guess: Trajectory | None = None):
     )
     for name in STATE_NAMES:
         setattr(model, name, pyo.Var(model.tau))
-        setattr(model, f"d_{name}", dae.DerivativeVar(getattr(model, name), wrt=model.tau))
     controls = control_names(problem)
     for name in controls:
         setattr(model, name, pyo.Var(model.tau))
     model.final_time = pyo.Var()
-
-    context = TranscriptionContext(problem, model)
-
-    for name in STATE_NAMES:
-        setattr(model, f"ode_{name}", pyo.Constraint(model.tau, rule=_ode_rule(context, name)))
-
-    for constraint in problem.path_constraints:
-        _add_path_constraint(context, constraint)
 
     discretizer = pyo.TransformationFactory("dae.collocation")
     discretizer.apply_to(
@@ -111,9 +104,13 @@ def build_model(problem: GlideProblem, guess: Trajectory | None = None):
             discretizer.reduce_collocation_points(
                 model, var=getattr(model, name), ncp=1, contset=model.tau
             )
-
-    _eliminate_derivative_variables(model)
     collocation_times(model)  # fails early if Pyomo's rounding merged collocation points
+
+    context = TranscriptionContext(problem, model)
+    _add_collocation_equations(context)
+    for constraint in problem.path_constraints:
+        _add_path_constraint(context, constraint)
+
     tau = list(model.tau)
     first_collocation = tau[1]
     for name in controls:
@@ -147,27 +144,64 @@ def build_model(problem: GlideProblem, guess: Trajectory | None = None):
     return model
 
 
-def _eliminate_derivative_variables(model) -> None:
-    """Substitute Pyomo.DAE's collocation formula for each derivative variable.
+def _add_collocation_equations(context: TranscriptionContext) -> None:
+    """``ode_<state>``: at every collocation point ``t_k`` of an element ``[t_0, t_0 + h]``,
+    ``sum_j adot_jk x(t_j) / h == t_f f(x(t_k), u(t_k))``; for Legendre collocation also
+    ``continuity_<state>``: the state at each element's end is its polynomial's value there,
+    ``sum_j afinal_j x(t_j)``.
 
-    After ``dae.collocation``, ``d_x[t] == sum_j adot_j x_j / h`` (``d_x_disc_eq``) and
-    ``d_x[t] == t_f f(x, u)`` (``ode_x``) both hold at every collocation point. Each ``ode_x[t]``
-    becomes ``sum_j adot_j x_j / h == t_f f(x, u)`` and ``d_x_disc_eq`` is deactivated, so the
-    derivative variables appear in no active constraint and are left out of the NLP (the
-    solution is the same; measured on the shuttle 50x3: 2100 -> 1200 variables, 112 -> 59
-    IPOPT iterations).
+    The Lagrange coefficients ``adot`` and ``afinal`` are the ones ``dae.collocation`` stored on
+    the ContinuousSet, and the rows are Pyomo.DAE's own discretization equations with the
+    derivative written out (``d_x_disc_eq`` substituted into ``d_x == t_f f``), so no
+    derivative variable enters the NLP (measured on the shuttle 50x3: 2100 -> 1200 variables,
+    112 -> 59 IPOPT iterations, same optimum). They are built here in one pass over the mesh
+    instead of through DerivativeVars, whose discretization lists the whole set at every point
+    (build time grew 2.8x per doubling of the elements).
     """
+    import pyomo.environ as pyo
+
+    model = context.model
+    info = model.tau.get_discretization_info()
+    ncp, adot, afinal = info["ncp"], info["adot"], info["afinal"]
+    legendre = info["scheme"] == "LAGRANGE-LEGENDRE"
+    points = list(model.tau)
+    position = {point: index for index, point in enumerate(points)}
+    boundaries = sorted(model.tau.get_finite_elements())
+    collocation = {}  # collocation point -> (index of its element's start, k, 1 / h)
+    element_end = {}  # Legendre: element end -> index of its element's start
+    for start in boundaries[:-1]:
+        low = position[start]
+        high = low + ncp + 1 if legendre else low + ncp
+        inverse_width = 1.0 / (points[high] - points[low])
+        for k in range(1, ncp + 1):
+            collocation[points[low + k]] = (low, k, inverse_width)
+        element_end[points[high]] = low
+
     for name in STATE_NAMES:
-        derivative = getattr(model, f"d_{name}")
-        ode = getattr(model, f"ode_{name}")
-        discretization = getattr(model, f"d_{name}_disc_eq")
-        for point, equation in discretization.items():
-            lhs, formula = equation.expr.args
-            ode_lhs, rates = ode[point].expr.args
-            if lhs is not derivative[point] or ode_lhs is not derivative[point]:
-                raise RuntimeError(f"unexpected form of {equation.name} or {ode[point].name}")
-            ode[point].set_value(formula == rates)
-        discretization.deactivate()
+        state = getattr(model, name)
+        factor = TIME_UNIT_S / STATE_UNITS[name]
+
+        def ode(_model, point, state=state, factor=factor, name=name):
+            if point not in collocation:
+                return pyo.Constraint.Skip
+            low, k, inverse_width = collocation[point]
+            slope = sum(
+                state[points[low + j]] * adot[j][k] * inverse_width for j in range(ncp + 1)
+            )
+            return slope == factor * model.final_time * getattr(context.rates(point), name)
+
+        setattr(model, f"ode_{name}", pyo.Constraint(model.tau, rule=ode))
+        if legendre:
+
+            def continuity(_model, point, state=state):
+                if point not in element_end:
+                    return pyo.Constraint.Skip
+                low = element_end[point]
+                return state[point] == sum(
+                    state[points[low + j]] * afinal[j] for j in range(ncp + 1)
+                )
+
+            setattr(model, f"continuity_{name}", pyo.Constraint(model.tau, rule=continuity))
 
 
 def _plugin_expression(group, name: str, build):
@@ -445,21 +479,6 @@ def heat_rate_expression(heating, context: TranscriptionContext, point):
         angle_of_attack=context.controls(point).angle_of_attack,
         xp=PYOMO,
     )
-
-
-def _ode_rule(context: TranscriptionContext, name: str):
-    import pyomo.environ as pyo
-
-    model = context.model
-    derivative = getattr(model, f"d_{name}")
-    factor = TIME_UNIT_S / STATE_UNITS[name]
-
-    def rule(_model, point):
-        if point == model.tau.first():
-            return pyo.Constraint.Skip
-        return derivative[point] == factor * model.final_time * getattr(context.rates(point), name)
-
-    return rule
 
 
 def _register_bound_parameters(model, *parameters) -> None:

@@ -295,8 +295,8 @@ def test_equal_control_bounds_leave_the_objective_in_the_nlp(piecewise_constant)
 @needs_solver
 @pytest.mark.solver
 def test_derivative_variables_are_eliminated_from_the_nlp():
-    """The NLP holds the node states, the controls and the final time, not Pyomo.DAE's
-    derivative variables (their collocation formula is substituted into the ODE rows)."""
+    """The NLP holds the node states, the controls and the final time and no derivative
+    variables: the ODE rows are written with Pyomo.DAE's collocation coefficients."""
     from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
 
     from hgvmodel import transcription

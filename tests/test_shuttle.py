@@ -414,3 +414,33 @@ def test_command_line_unconstrained_case(tmp_path):
 def test_problem_is_a_glide_problem():
     assert isinstance(shuttle.problem(), GlideProblem)
     assert shuttle.problem().objective == "crossrange"
+
+
+@pytest.mark.solver
+def test_legendre_collocation_reaches_betts_optimum():
+    """Gauss-Legendre collocation (no collocation point at the element ends: the continuity
+    equations carry each state across) from the default guess, 50 x 3: Betts' unconstrained
+    optimum, and a re-propagation error as small as Radau's at this mesh. (With Pyomo.DAE's
+    derivative variables, the element-end rows left free derivatives and controls and IPOPT
+    stopped at 3000 iterations, 24.9 deg.)"""
+    from hgvmodel.problem import Mesh
+    from hgvmodel.solver import SolveStatus, solve
+    from hgvmodel.transcription import build_model, trajectory_from_model
+    from hgvmodel.verification import verify
+
+    mesh = Mesh(elements=50, collocation_points=3, scheme="LAGRANGE-LEGENDRE")
+    problem = shuttle.problem().with_changes(mesh=mesh)
+    model = build_model(problem)
+    result = solve(model, shuttle.study().solver)
+    assert result.status is SolveStatus.OPTIMAL, result.message
+    assert model.component("continuity_speed") is not None
+    trajectory = trajectory_from_model(model)
+    case = BETTS["unconstrained"]
+    assert trajectory.final_state()["latitude"] / DEG == pytest.approx(
+        case["final_latitude_deg"], abs=TOLERANCE["unconstrained"]["final_latitude_deg"]
+    )
+    assert trajectory.final_time == pytest.approx(
+        case["final_time_s"], abs=TOLERANCE["unconstrained"]["final_time_s"]
+    )
+    check = verify(trajectory, problem.vehicle, problem.planet)
+    assert check.max_state_error < MAX_STATE_ERROR[50]
