@@ -80,6 +80,17 @@ def build_model(problem: GlideProblem, guess: Trajectory | None = None):
         Initial guess, interpolated in normalized time. Without one, states are
         interpolated linearly between the fixed boundary values (or mid-bounds).
     """
+    from pyomo.common.gc_manager import PauseGC
+
+    # Pyomo's models are full of reference cycles: with the cyclic collector running, each of
+    # its full passes walks every live model, so a build got slower the more models a process
+    # held (measured, shuttle 200 x 3 after earlier builds: 0.215-0.267 s; paused: ~0.10 s,
+    # as Pyomo's own clone() does)
+    with PauseGC():
+        return _build_model(problem, guess)
+
+
+def _build_model(problem: GlideProblem, guess: Trajectory | None):
     import pyomo.dae as dae
     import pyomo.environ as pyo
 

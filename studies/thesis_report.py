@@ -1442,8 +1442,11 @@ def _solver_section(result) -> list[str]:
         "",
         "IPOPT (cyipopt, MUMPS) on the Pyomo.DAE transcription"
         + (f" ({summary['mesh'].iloc[-1]} elements × Radau points)" if "mesh" in summary else "")
-        + ". 'model' says whether the step's NLP was cloned from its seed (warm start with "
-        "multipliers) or built and initialized by interpolation. The re-propagation error is the "
+        + ". 'model' says whether the step solved a clone of its seed's model ('cloned'), the "
+        "seed's model itself ('reused': the last of the steps that seed seeds; both warm-started "
+        "with the seed's multipliers), an earlier model of its structure reinitialized from the seed "
+        "('reinitialized') or a new model initialized by interpolation ('built'). The "
+        "re-propagation error is the "
         "largest normalized difference between the collocation states and a DOP853 integration "
         "of the collocation control (hgvmodel/verification.py).",
         "",
