@@ -79,7 +79,7 @@ def check_stack() -> StackReport:
 
         cyipopt_version = getattr(cyipopt, "__version__", "?")
         ipopt_version = ".".join(str(part) for part in getattr(cyipopt, "IPOPT_VERSION", ())) or "?"
-        linear_solver = "mumps (bundled)" if "wheels" in _distribution_of("cyipopt") else "mumps"
+        linear_solver = "mumps (bundled)" if _installed("cyipopt-wheels") else "mumps"
     except Exception as error:  # broken binary wheels raise all kinds of errors
         problems.append(f"cyipopt cannot be imported ({error}); fix: {_fix_for('cyipopt')}")
     library = asl_library()
@@ -93,10 +93,16 @@ def check_stack() -> StackReport:
     )
 
 
-def _distribution_of(module: str) -> str:
-    from importlib.metadata import packages_distributions
+def _installed(distribution: str) -> bool:
+    """Whether ``distribution`` is installed (looked up by name: a scan of every installed
+    package's files to find cyipopt's owner took ~0.2 s of each command)."""
+    from importlib.metadata import PackageNotFoundError, version
 
-    return " ".join(packages_distributions().get(module, []))
+    try:
+        version(distribution)
+    except PackageNotFoundError:
+        return False
+    return True
 
 
 def _pynumero_available() -> bool:
