@@ -49,9 +49,11 @@ def nlp_for(model):
         reused = ReusedNLP.adapt(record, all_variables, all_constraints)
         if reused is not None:
             return reused, record, True
+    from pyomo.common.gc_manager import PauseGC
     from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
 
-    nlp = PyomoNLP(model)
+    with PauseGC():  # as build_model: the collector would walk every live model
+        nlp = PyomoNLP(model)
     variables, constraints = nlp.get_pyomo_variables(), nlp.get_pyomo_constraints()
     variable_index = {id(v): i for i, v in enumerate(all_variables)}
     constraint_index = {id(c): i for i, c in enumerate(all_constraints)}
