@@ -158,7 +158,9 @@ Step = Propagate | Solve
 
 @dataclass
 class StepOutcome:
-    """What a step produced. ``trajectory`` is set only for a usable result."""
+    """What a step produced. ``trajectory`` is set only for a usable result; ``model`` (the
+    solved Pyomo model) is ``None`` for a failed or stored step and for one whose model the
+    last step it seeds took over (see :class:`ContinuationManager`)."""
 
     index: int
     number: int
