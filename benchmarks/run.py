@@ -36,6 +36,8 @@ ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
 DEG = math.pi / 180.0
+#: IPOPT iterations of the per-iteration cost probe (cost growth with the mesh)
+PROBE_ITERATIONS = 15
 
 
 # --- figures and the table ------------------------------------------------------------------
@@ -149,14 +151,19 @@ def require_success(run: dict, what: str) -> None:
 
 
 # --- in-process solves (hgvmodel) ------------------------------------------------------------
-def solve_shuttle(case: str, elements: int, guess=None) -> dict:
-    """Problem definition -> transcription -> IPOPT -> trajectory, timed by phase."""
+def solve_shuttle(case: str, elements: int, guess=None, max_iterations: int | None = None) -> dict:
+    """Problem definition -> transcription -> IPOPT -> trajectory, timed by phase
+    (``max_iterations``: stop IPOPT there, for a fixed amount of work)."""
+    from dataclasses import replace
+
     from hgvmodel_studies import shuttle
 
     from hgvmodel.solver import solve
     from hgvmodel.transcription import build_model, trajectory_from_model
 
     options = shuttle.study().solver  # the shuttle study's IPOPT settings
+    if max_iterations is not None:
+        options = replace(options, max_iterations=max_iterations)
     cpu = time.process_time()
     started = time.perf_counter()
     problem = shuttle.problem(case, elements)
@@ -562,6 +569,13 @@ def item_growth(report: Report, repeats: int, meshes: tuple[int, ...], state: di
             sample["seed_s"], sample["seed_iterations"] = 0.0, 0
         sample["study_s"] = sample["seed_s"] + sample["total_s"]
         sample.pop("model"), sample.pop("trajectory")
+        # time per IPOPT iteration from the same start and the same number of iterations on
+        # every mesh: a solve's own average also spreads its fixed costs (first factorization
+        # with the symbolic analysis, first evaluations) over however many iterations it
+        # took, which differs with the seed (59 from the straight line, 16-21 seeded)
+        probe = solve_shuttle("unconstrained", elements, max_iterations=PROBE_ITERATIONS)
+        sample["per_iteration_probe_s"] = (
+            (probe["evaluation_s"] + probe["linear_algebra_s"]) / max(probe["iterations"], 1))
         return sample
 
     results = {}
@@ -571,9 +585,7 @@ def item_growth(report: Report, repeats: int, meshes: tuple[int, ...], state: di
         chosen = dict(best(samples, "study_s"))
         for key in ("build_s", "setup_s"):
             chosen[key] = min(sample[key] for sample in samples)
-        chosen["per_iteration_s"] = min(
-            (sample["evaluation_s"] + sample["linear_algebra_s"]) / max(sample["iterations"], 1)
-            for sample in samples)
+        chosen["per_iteration_s"] = min(sample["per_iteration_probe_s"] for sample in samples)
         results[elements] = chosen
     rows = []
     for elements, r in results.items():
@@ -586,7 +598,9 @@ def item_growth(report: Report, repeats: int, meshes: tuple[int, ...], state: di
                      f"{r['cpu_s']:.3f}", f"{r['final_latitude_deg']:.5f}"])
     report.detail("Cost growth: shuttle unconstrained, N×3 Radau (the run with the best total; "
                   "build, set-up and per iteration: each its best over the runs; above 50 "
-                  "elements seeded by a 25-element solution, as studies/shuttle.py does)",
+                  "elements seeded by a 25-element solution, as studies/shuttle.py does; per "
+                  f"iteration: evaluations + IPOPT of the first {PROBE_ITERATIONS} iterations "
+                  "from the straight line, the same work on every mesh)",
                   ["elements", "seed", "iterations", "build_model [s]", "NLP set-up [s]",
                    "function evaluations [s]", "IPOPT + MUMPS [s]", "per iteration [ms]",
                    "this mesh [s]", "incl. seed [s]", "CPU [s]", "final latitude [°]"], rows)
