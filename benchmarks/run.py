@@ -386,8 +386,12 @@ def item_peer(report: Report, repeats: int, state: dict, tmp: Path) -> None:
                  "states, controls, final time", difference, 1e-9, ".1e")
     guess = hgv_guess(50)
     first = peer.solve(50, "unconstrained", guess=guess)
-    theirs = best([first] + repeat(lambda: peer.solve(50, "unconstrained", guess=guess), repeats))
-    ours = state["ours"]
+    # interleaved with more of ours, so that a change of the machine's speed hits both
+    theirs_samples, ours_samples = [first], []
+    for _ in range(max(1, repeats)):
+        theirs_samples.append(peer.solve(50, "unconstrained", guess=guess))
+        ours_samples.append(solve_shuttle("unconstrained", 50))
+    theirs, ours = best(theirs_samples), best(ours_samples)
     report.add("3", f"CasADi {casadi.__version__} Opti peer, shuttle 50×3 unconstrained: build + "
                "solve, in-process (best; first call)",
                f"{theirs['total_s']:.3f} s (CPU {theirs['cpu_s']:.3f} s); first call "
@@ -405,8 +409,9 @@ def item_peer(report: Report, repeats: int, state: dict, tmp: Path) -> None:
                f"iterations, {heat['final_latitude_deg']:.4f}°, {heat['final_time_s']:.2f} s "
                f"[{heat['status']}]")
     ratio = ours["total_s"] / theirs["total_s"]
-    report.check("3", f"in-process ratio ours / peer (best {ours['total_s']:.3f} s / "
-                 f"{theirs['total_s']:.3f} s)", ratio, 0.4, ".2f", "×")
+    report.check("3", f"in-process ratio ours / peer (best of {len(ours_samples)} interleaved "
+                 f"runs each: {ours['total_s']:.3f} s / {theirs['total_s']:.3f} s)",
+                 ratio, 0.4, ".2f", "×")
     cpu_ratio = ours["cpu_s"] / theirs["cpu_s"]
     report.add("3", "in-process CPU-time ratio ours / peer", f"{cpu_ratio:.2f}×")
 
@@ -449,7 +454,7 @@ def item_peer(report: Report, repeats: int, state: dict, tmp: Path) -> None:
              f"{theirs['ipopt_evaluation_s']:.3f}",
              f"{theirs['solve_s'] - theirs['ipopt_evaluation_s']:.3f} (incl. NLP set-up)",
              f"{theirs['total_s']:.3f}"]]
-    report.detail("Shuttle 50×3 unconstrained in-process: hgvmodel vs the CasADi peer (best runs)",
+    report.detail("Shuttle 50×3 unconstrained in-process: hgvmodel vs the CasADi peer (best of the interleaved runs)",
                   ["tool", "iterations", "model build [s]", "NLP set-up [s]",
                    "function evaluations [s]", "IPOPT + MUMPS [s]", "total [s]"], rows)
     report.notes.append(
@@ -578,9 +583,12 @@ def item_growth(report: Report, repeats: int, meshes: tuple[int, ...], state: di
             (probe["evaluation_s"] + probe["linear_algebra_s"]) / max(probe["iterations"], 1))
         return sample
 
+    # the meshes interleaved in every round, so that a change of the machine's speed during
+    # the benchmark hits all of them (it did: the same solve took 0.49 s and 0.85 s in one day)
+    rounds = [{elements: one(elements) for elements in meshes} for _ in range(max(1, repeats))]
     results = {}
     for elements in meshes:
-        samples = repeat(lambda n=elements: one(n), max(1, repeats))
+        samples = [round_[elements] for round_ in rounds]
         # the best total; each phase (and the time per iteration) its own best over the runs
         chosen = dict(best(samples, "study_s"))
         for key in ("build_s", "setup_s"):
