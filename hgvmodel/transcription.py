@@ -24,6 +24,8 @@ component                  unit               meaning
                                               ``_add_collocation_equations``)
 ``continuity_<state>[tau]`` --                Legendre only: the state at an element's end
                                               is its polynomial's value there
+``end_<control>[tau]``     --                 Legendre only: likewise for each control (its
+                                              polynomial through the collocation points)
 ``initial_<control>``      --                 control at ``tau = 0`` equals its value at the
                                               first collocation point (Radau leaves it free)
 ``heat_rate_<model>[tau]`` --                 ``q / q_ref`` in [q_min / q_ref, q_max / q_ref];
@@ -159,7 +161,9 @@ def _add_collocation_equations(context: TranscriptionContext) -> None:
     """``ode_<state>``: at every collocation point ``t_k`` of an element ``[t_0, t_0 + h]``,
     ``sum_j adot_jk x(t_j) / h == t_f f(x(t_k), u(t_k))``; for Legendre collocation also
     ``continuity_<state>``: the state at each element's end is its polynomial's value there,
-    ``sum_j afinal_j x(t_j)``.
+    ``sum_j afinal_j x(t_j)``, and ``end_<control>``: a control at an element's end is its
+    collocation polynomial's value there (no collocation point sits at the end, so the control
+    would be free there: stale in the output and loose in the path constraints).
 
     The Lagrange coefficients ``adot`` and ``afinal`` are the ones ``dae.collocation`` stored on
     the ContinuousSet, and the rows are Pyomo.DAE's own discretization equations with the
@@ -213,6 +217,22 @@ def _add_collocation_equations(context: TranscriptionContext) -> None:
                 )
 
             setattr(model, f"continuity_{name}", pyo.Constraint(model.tau, rule=continuity))
+    if legendre:
+        nodes = np.asarray(info["tau_points"][1:], dtype=float)  # the ncp Gauss points in (0, 1)
+        at_end = [float(np.prod([(1.0 - other) / (node - other) for other in nodes if other != node]))
+                  for node in nodes]  # Lagrange basis through the nodes, evaluated at 1
+        for name in control_names(context.problem):
+            control = getattr(model, name)
+
+            def end(_model, point, control=control):
+                if point not in element_end:
+                    return pyo.Constraint.Skip
+                low = element_end[point]
+                return control[point] == sum(
+                    control[points[low + k]] * at_end[k - 1] for k in range(1, ncp + 1)
+                )
+
+            setattr(model, f"end_{name}", pyo.Constraint(model.tau, rule=end))
 
 
 def _plugin_expression(group, name: str, build):
@@ -317,7 +337,7 @@ def apply_problem_data(model, problem: GlideProblem) -> None:
             control.setub(high)
             if frozen:
                 control.fix(low)
-        for tie in (f"initial_{name}", f"{name}_interpolation_constraints"):
+        for tie in (f"initial_{name}", f"end_{name}", f"{name}_interpolation_constraints"):
             component = getattr(model, tie, None)
             if component is not None:
                 component.deactivate() if frozen else component.activate()

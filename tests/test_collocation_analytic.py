@@ -265,18 +265,21 @@ def test_discretization_error_falls_at_radau_order(solutions):
 
 @needs_solver
 @pytest.mark.solver
+@pytest.mark.parametrize("scheme", ["LAGRANGE-RADAU", "LAGRANGE-LEGENDRE"])
 @pytest.mark.parametrize("piecewise_constant", [False, True])
-def test_equal_control_bounds_leave_the_objective_in_the_nlp(piecewise_constant):
+def test_equal_control_bounds_leave_the_objective_in_the_nlp(piecewise_constant, scheme):
     """Regression: with bank bounds (0, 0) IPOPT dropped the bank variables but still counted
     the ``initial_bank`` equality that ties them, so the NLP looked square (361 variables, 361
     equalities at 10x3) and IPOPT solved it as a feasibility problem, ignoring the objective:
     it reported "Optimal Solution Found" at range 0.6635 rad, gamma0 0.7267 (the truth:
-    0.6797, 0.6155). The transcription now fixes such controls and drops their ties."""
+    0.6797, 0.6155). The transcription now fixes such controls and drops their ties
+    (Legendre: also the ones that put the control at an element's end on its polynomial)."""
     from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
 
     from hgvmodel import transcription
 
-    mesh = Mesh(elements=4, collocation_points=3, piecewise_constant_control=piecewise_constant)
+    mesh = Mesh(elements=4, collocation_points=3, piecewise_constant_control=piecewise_constant,
+                scheme=scheme)
     problem = vacuum_problem(mesh, bank=(0.0, 0.0))
     model = transcription.build_model(problem, propagated_guess())
     assert all(model.bank[point].fixed for point in model.tau)
@@ -290,6 +293,8 @@ def test_equal_control_bounds_leave_the_objective_in_the_nlp(piecewise_constant)
     assert not any(model.bank[point].fixed for point in model.tau)
     assert model.initial_bank.active
     assert model.bank[model.tau.first()].lb == -0.5
+    if scheme == "LAGRANGE-LEGENDRE":
+        assert model.end_bank.active
 
 
 @needs_solver

@@ -420,13 +420,14 @@ def test_problem_is_a_glide_problem():
 def test_legendre_collocation_reaches_betts_optimum():
     """Gauss-Legendre collocation (no collocation point at the element ends: the continuity
     equations carry each state across) from the default guess, 50 x 3: Betts' unconstrained
-    optimum, and a re-propagation error as small as Radau's at this mesh. (With Pyomo.DAE's
-    derivative variables, the element-end rows left free derivatives and controls and IPOPT
-    stopped at 3000 iterations, 24.9 deg.)"""
+    optimum, a re-propagation error as small as Radau's at this mesh, and controls at the
+    element ends on their elements' polynomials. (With Pyomo.DAE's derivative variables, the
+    element-end rows left free derivatives and controls and IPOPT stopped at 3000 iterations,
+    24.9 deg.)"""
     from hgvmodel.problem import Mesh
     from hgvmodel.solver import SolveStatus, solve
     from hgvmodel.transcription import build_model, trajectory_from_model
-    from hgvmodel.verification import verify
+    from hgvmodel.verification import control_polynomials, verify
 
     mesh = Mesh(elements=50, collocation_points=3, scheme="LAGRANGE-LEGENDRE")
     problem = shuttle.problem().with_changes(mesh=mesh)
@@ -444,3 +445,12 @@ def test_legendre_collocation_reaches_betts_optimum():
     )
     check = verify(trajectory, problem.vehicle, problem.planet)
     assert check.max_state_error < MAX_STATE_ERROR[50]
+    # no collocation point at an element's end: the control there is its element's polynomial
+    # through the collocation points (fitted here by NumPy, the verification's own fit)
+    ends = trajectory.element_boundaries[1:] * trajectory.final_time
+    for name in ("bank", "angle_of_attack"):
+        for (start, coefficients), end in zip(control_polynomials(trajectory, name), ends):
+            node = np.argmin(np.abs(trajectory.time - end))
+            assert trajectory.controls[name][node] == pytest.approx(
+                np.polyval(coefficients, end - start), abs=1e-9
+            )
