@@ -204,14 +204,13 @@ def _load_analyses(out: Path, key: str) -> dict[str, pd.DataFrame] | None:
 
 
 def write_products(result: StudyResult, out: Path, *, figures: bool) -> None:
-    """The analyses' tables, the figures and the report.
+    """The figures and the report (the analyses' tables are on disk already: written with
+    their key by :func:`_store_analyses`, or the ones it loaded).
 
     With more than one CPU (and ``fork``), the verification figures are drawn in a child
     process while this one draws the study's figures and report; a failure in either is
     raised here.
     """
-    for name, table in result.tables.items():
-        atomic_write_csv(out / "tables" / f"{name}.csv", table)
     started = time.perf_counter()
     if figures:  # loaded once here, not in every forked worker
         import matplotlib.backends.backend_agg  # noqa: F401
