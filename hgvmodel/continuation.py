@@ -13,7 +13,8 @@ For each solve step the manager
    ``model`` becomes ``None``) unless the manager has ``keep_models=True``;
 3. initializes every variable from the previous solution (a clone keeps them; a new model
    interpolates the previous trajectory in normalized time) and warm-starts IPOPT with the
-   previous multipliers when the model was cloned;
+   previous multipliers when the problems differ in bounds, limits or path constraints only
+   (same :meth:`~hgvmodel.problem.GlideProblem.multiplier_key`);
 4. solves and records the outcome. A step that does not converge is retried (see
    :class:`RetryPolicy`); its result is never passed on as a solution, and the steps it
    seeds are skipped while other branches go on.
