@@ -67,9 +67,9 @@ STEP0_STATE = dict(
 
 #: Weight of Step 1's bank-smoothing term (GlideProblem.control_smoothing; Step 2 and
 #: later: none, which reproduces Step 2's optimum to 1e-6). At 100 km the bank barely acts,
-#: and without it Step 1 lands on controls that jump between +60 and -60 deg from node to node (measured, 50x3: max re-propagation error 3e-2,
-#: 1.2 km final-altitude miss, longitudinal range 4.5046 rad); with 1e-3: 4.5128 rad, 2.5e-4,
-#: 42 instead of 117 IPOPT iterations.
+#: and without it Step 1 lands on controls that jump between +60 and -60 deg from node to node
+#: (measured, 50x3: max re-propagation error 3e-2, 1.2 km final-altitude miss, longitudinal
+#: range 4.5046 rad); with 1e-3: 4.5128 rad, 2.5e-4, 42 instead of 117 IPOPT iterations.
 CONTROL_SMOOTHING = 1.0e-3
 
 
