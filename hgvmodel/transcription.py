@@ -219,8 +219,10 @@ def _add_collocation_equations(context: TranscriptionContext) -> None:
             setattr(model, f"continuity_{name}", pyo.Constraint(model.tau, rule=continuity))
     if legendre:
         nodes = np.asarray(info["tau_points"][1:], dtype=float)  # the ncp Gauss points in (0, 1)
-        at_end = [float(np.prod([(1.0 - other) / (node - other) for other in nodes if other != node]))
-                  for node in nodes]  # Lagrange basis through the nodes, evaluated at 1
+        at_end = [  # the Lagrange basis through the nodes, evaluated at 1
+            float(np.prod([(1.0 - other) / (node - other) for other in nodes if other != node]))
+            for node in nodes
+        ]
         for name in control_names(context.problem):
             control = getattr(model, name)
 
