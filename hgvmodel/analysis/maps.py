@@ -20,6 +20,7 @@ def plot_ground_track(
     planet_radius_m: float = 6.371e6,
     waypoints: Sequence[tuple[str, float, float]] = (),
     title: str = "Ground track",
+    latitude_stretch: float = 1.0,
 ) -> Path:
     """Latitude vs longitude [deg] of several trajectories, with no-fly zones and waypoints.
 
@@ -37,6 +38,10 @@ def plot_ground_track(
     waypoints : sequence of (name, latitude [rad], longitude [rad])
         Marked with a cross and labelled.
     title : str
+    latitude_stretch : float
+        Drawn length of a degree of latitude over that of a degree of longitude (default 1:
+        true shape near the equator); above 1 for a long, narrow track (the zones' circles
+        become ellipses alike).
 
     Returns
     -------
@@ -79,7 +84,7 @@ def plot_ground_track(
                 xytext=(5, 5),
                 fontsize=8,
             )
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_aspect(latitude_stretch, adjustable="datalim")
     return path
 
 
