@@ -90,6 +90,18 @@ class ModelContext(Protocol):
     def integral(self, integrand: Callable[[State, Controls], object]):
         """``int_0^tf integrand(state, controls) dt`` by the collocation quadrature [SI]."""
 
+    def peak(
+        self,
+        quantity: Callable[[State, Controls], object],
+        scale: float = 1.0,
+        *,
+        points_between_nodes: int = 0,
+    ):
+        """A variable bounding ``quantity(state, controls)`` [SI] from above at every node
+        (every phase's) and at ``points_between_nodes`` points inside every element; minimize
+        it for a min-max objective. Returns it in SI (times ``scale``, which also divides the
+        rows)."""
+
     def heating_model(self, name: str) -> HeatingModel:
         """An instance of heating plugin ``name``."""
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from hgvmodel.physics.dynamics import cartesian_position
 from hgvmodel.plugin_api import PYOMO, Objective, stagnation_heat_rate
+from hgvmodel.validation import require_int
 
 
 class LongitudinalRange(Objective):
@@ -136,3 +137,42 @@ class MinimumHeatLoad(Objective):
             return stagnation_heat_rate(heating, state, controls, vehicle, planet, xp=PYOMO)
 
         return context.integral(integrand)
+
+
+class PeakHeatRate(Objective):
+    """Minimize the largest stagnation-point heat rate over the nodes [W/m^2]: the lowest
+    heat-rate limit the problem's other conditions allow, found directly as one min-max
+    problem (epigraph form: a variable bounds ``q`` at every node and is minimized).
+
+    Parameters
+    ----------
+    heating_model : str
+        Name of the ``hgvmodel.heating`` plugin that gives ``q``; default ``chapman``.
+    points_between_nodes : int
+        Points inside every element where ``q`` is also bounded (default 2, 0..20): at the
+        nodes alone the optimizer can hide the peak between them (see
+        :meth:`hgvmodel.transcription.context.TranscriptionContext.peak`).
+    """
+
+    description = "minimize the peak stagnation-point heat rate (min-max over the nodes)"
+    reference = "epigraph form of a min-max problem, e.g. Betts (2010) §4.12"
+    sense = "minimize"
+    unit = "W/m^2"
+    scale = 1.0e6
+
+    def __init__(self, heating_model: str = "chapman", points_between_nodes: int = 2):
+        self.heating_model = heating_model
+        self.points_between_nodes = require_int(
+            "peak_heat_rate.points_between_nodes", points_between_nodes, 0, 20
+        )
+
+    def expression(self, context):
+        heating = context.heating_model(self.heating_model)
+        planet, vehicle = context.planet, context.vehicle
+
+        def heat_rate(state, controls):
+            return stagnation_heat_rate(heating, state, controls, vehicle, planet, xp=PYOMO)
+
+        return context.peak(
+            heat_rate, scale=self.scale, points_between_nodes=self.points_between_nodes
+        )

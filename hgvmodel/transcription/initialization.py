@@ -142,6 +142,20 @@ def initialize(model, guess: Trajectory) -> None:
         _set_values(getattr(model, rate_name(name)), tau, guess_rate(guess, name, times))
     low, high = (value / TIME_UNIT_S for value in problem.bounds.final_time)
     model.final_time.set_value(float(np.clip(guess.final_time / TIME_UNIT_S, max(low, 1e-6), high)))
+    initialize_peak(model, [model])
+
+
+def initialize_peak(holder, blocks) -> None:
+    """A min-max objective's ``peak`` variable (on ``holder``, see
+    :meth:`~.context.TranscriptionContext.peak`) at the largest value of its quantity over
+    the nodes of ``blocks``, from their current values: the rows hold at the start."""
+    import pyomo.environ as pyo
+
+    peak = holder.find_component("peak")
+    rows = [block.find_component("peak_quantity") for block in blocks]
+    if peak is None or any(row is None for row in rows):
+        return
+    peak.set_value(max(pyo.value(value) for row in rows for value in row.values()))
 
 
 def _set_values(variable, tau, values) -> None:

@@ -34,7 +34,12 @@ from hgvmodel.trajectory import PhasedTrajectory, Trajectory, split_in_phases
 from hgvmodel.transcription.build import build_phase
 from hgvmodel.transcription.context import TranscriptionContext, decision_controls
 from hgvmodel.transcription.extraction import trajectory_from_model
-from hgvmodel.transcription.initialization import apply_problem_data, default_guess, initialize
+from hgvmodel.transcription.initialization import (
+    apply_problem_data,
+    default_guess,
+    initialize,
+    initialize_peak,
+)
 
 
 class MultiPhaseContext:
@@ -70,6 +75,16 @@ class MultiPhaseContext:
 
     def heating_model(self, name: str):
         return self.contexts[0].heating_model(name)
+
+    def peak(self, quantity, scale: float = 1.0, *, points_between_nodes: int = 0):
+        """One variable bounding ``quantity`` in every phase (see
+        :meth:`TranscriptionContext.peak`)."""
+        holder = self.contexts[0].model.parent_block()
+        peaks = [
+            context.peak(quantity, scale, points_between_nodes=points_between_nodes, holder=holder)
+            for context in self.contexts
+        ]
+        return peaks[0]
 
     def _nodewise(self, *args, **kwargs):
         raise InputError(
@@ -221,6 +236,7 @@ def set_up_multi_phase(model, problem: MultiPhaseProblem, guess: Trajectory | No
     guesses = phase_guesses(problem, guess)
     for k, phase_problem in enumerate(phase_problems):
         initialize(model.phases[k], guesses[k] or default_guess(phase_problem))
+    initialize_peak(model, list(model.phases.values()))
     _check_objective(model, problem)
     for k, phase_problem in enumerate(phase_problems):
         for constraint in phase_problem.path_constraints:
