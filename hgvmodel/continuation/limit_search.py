@@ -91,6 +91,54 @@ def lowest_limit(
     return pd.DataFrame(rows)
 
 
+def lowest_limit_direct(
+    seed: StepOutcome,
+    model_name: str,
+    solver: SolverOptions | None = None,
+    points_between_nodes: int = 0,
+) -> dict:
+    """The lowest enforceable limit as one min-max solve: ``seed``'s problem (a converged
+    step limited by ``model_name``) with the objective ``peak_heat_rate`` (minimize a
+    variable bounding ``model_name``'s heat rate at every node and at
+    ``points_between_nodes`` points inside every element), seeded by ``seed``'s solution;
+    its other conditions (the limit's lower bound among them) are kept. The default 0
+    bounds the heat rate where a heat-rate limit does (at the nodes), so the optimum is the
+    lowest limit :func:`lowest_limit` could find.
+
+    Returns the solve's summary row plus ``heating_model``, ``method`` (``"min-max"``) and
+    ``peak_heat_rate_kW_m2`` (the optimum, NaN unless converged).
+    """
+    _limit_of(seed, model_name)  # the seed must be limited by this model
+    if not seed.usable:
+        raise InputError(
+            f"lowest_limit_direct needs a converged seed step, got '{seed.name}' ({seed.status})"
+        )
+    manager = ContinuationManager(solver=solver or SolverOptions(), retry=NO_RETRY)
+    manager.outcomes.append(seed)
+    outcome = manager.run_step(
+        Solve(
+            name=f"{model_name} min-max heat rate",
+            seed=seed.name,
+            changes={
+                "objective": "peak_heat_rate",
+                "objective_options": {
+                    "heating_model": model_name,
+                    "points_between_nodes": points_between_nodes,
+                },
+            },
+            labels={"branch": model_name, "series": "lowest limit, min-max"},
+        )
+    )
+    row = summary_row(outcome)
+    converged = outcome.converged and outcome.solve is not None
+    row.update(
+        heating_model=model_name,
+        method="min-max",
+        peak_heat_rate_kW_m2=outcome.solve.objective * 1e3 if converged else float("nan"),
+    )
+    return row
+
+
 def _limit_of(outcome: StepOutcome, model_name: str) -> float:
     limit = outcome.problem.heat_limit(model_name) if outcome.problem else None
     if limit is None:

@@ -1,4 +1,5 @@
-"""The thesis study's analyses: Tables 8-9, the lowest enforceable limit and cold starts.
+"""The thesis study's analyses: Tables 8-9, the lowest enforceable limit (by the
+continuation search and directly, as one min-max problem) and cold starts.
 
 :func:`analyses` is the study's analysis (its tables are stored with the study's results and
 loaded again on a rerun of the same steps); :func:`table8` and :func:`table9` are the
@@ -91,10 +92,14 @@ def lowest_limits(limit_search: pd.DataFrame) -> pd.DataFrame:
 def analyses(result):
     """Tables of the full study: Tables 8-9, lowest limits and their frontier, cold starts."""
     from hgvmodel.continuation.cold_start import compare_cold_starts, seed_chain
-    from hgvmodel.continuation.limit_search import LimitSearch, lowest_limit
+    from hgvmodel.continuation.limit_search import (
+        LimitSearch,
+        lowest_limit,
+        lowest_limit_direct,
+    )
 
     tables = {"table8": table8(result), "table9": table9(result)}
-    frontiers, colds = [], []
+    frontiers, colds, directs = [], [], []
     step0 = result.outcomes[0]
     trial_solver = SolverOptions(max_iterations=LIMIT_SEARCH_MAX_ITERATIONS)
     cold_solver = SolverOptions(max_iterations=COLD_START_MAX_ITERATIONS)
@@ -103,12 +108,15 @@ def analyses(result):
         if not last.usable:
             continue
         frontiers.append(lowest_limit(last, model, LimitSearch(), trial_solver))
+        directs.append(lowest_limit_direct(last, model))
         cold = compare_cold_starts(last, seed_chain(result.outcomes, last.name), step0, cold_solver)
         cold.insert(0, "heating_model", model)
         colds.append(cold)
     if frontiers:
         tables["limit_search"] = pd.concat(frontiers, ignore_index=True)
         tables["lowest_limits"] = lowest_limits(tables["limit_search"])
+    if directs:
+        tables["lowest_limit_direct"] = pd.DataFrame(directs)
     if colds:
         tables["cold_start"] = pd.concat(colds, ignore_index=True)
     return tables

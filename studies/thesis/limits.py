@@ -35,6 +35,8 @@ LOWEST_LIMIT_FORMATS = {
     "heat load [MJ/m²]": ".4g",
     "V0 [km/s]": ".4f",
     "drop floor [kW/m²]": ".4g",
+    "min-max [kW/m²]": ".5g",
+    "search / min-max − 1": ".2%",
 }
 COLD_START_COLUMNS = [
     "model",
@@ -160,6 +162,48 @@ def _why_it_stops(facts, lowest: dict[str, float]) -> str:
     )
 
 
+def _direct_comparison_text(result, direct: dict[str, float], lowest: dict[str, float]) -> str:
+    table, trials = (
+        result_table(result, "lowest_limit_direct"),
+        result_table(result, "limit_search"),
+    )
+    return _direct_comparison(
+        direct,
+        lowest,
+        iterations=int(table["iterations"].sum()),
+        wall_time_s=float(table["wall_time_s"].sum()),
+        trials=len(trials),
+    )
+
+
+def _direct_optima(result) -> dict[str, float]:
+    """Each model's min-max optimum [kW/m^2] (converged solves only)."""
+    table = result_table(result, "lowest_limit_direct")
+    if table is None:
+        return {}
+    return {
+        row["heating_model"]: float(row["peak_heat_rate_kW_m2"])
+        for _, row in table.iterrows()
+        if np.isfinite(row["peak_heat_rate_kW_m2"])
+    }
+
+
+def _direct_comparison(direct: dict[str, float], lowest: dict[str, float], **solves) -> str:
+    """The paragraph putting the min-max optima beside the search's lowest limits."""
+    differences = ", ".join(
+        f"{label(m)} {lowest[m] / direct[m] - 1:+.2%}"
+        for m in MODELS
+        if m in lowest and m in direct
+    )
+    return _render(
+        "lowest_direct",
+        **solves,
+        optima=", ".join(f"{label(m)} {direct[m]:.5g} kW/m²" for m in MODELS if m in direct),
+        differences=differences or "– (no model has both)",
+        max_iterations=LIMIT_SEARCH_MAX_ITERATIONS,
+    )
+
+
 def lowest_limit_section(result, facts) -> str:
     """The adaptive search for the lowest enforceable limit, its results and its floor."""
     from hgvmodel.continuation.limit_search import LimitSearch
@@ -185,7 +229,13 @@ def lowest_limit_section(result, facts) -> str:
         for m, r in zip(MODELS, rows, strict=True)
         if np.isfinite(r["lowest limit [kW/m²]"])
     }
+    direct = _direct_optima(result)
+    for model, row in zip(MODELS, rows, strict=True):
+        row["min-max [kW/m²]"] = direct.get(model, NAN)
+        row["search / min-max − 1"] = row["lowest limit [kW/m²]"] / direct.get(model, NAN) - 1
     parts += [method, "", markdown_table(pd.DataFrame(rows), LOWEST_LIMIT_FORMATS)]
+    if direct:
+        parts += ["", _direct_comparison_text(result, direct, lowest)]
     if "floors" in facts:
         parts += ["", _why_it_stops(facts, lowest), ""]
     return lines(*parts, _render("lowest_figure", figure=FIGURE["frontier"]), "")
