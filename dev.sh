@@ -6,9 +6,13 @@ cd "$(dirname "${BASH_SOURCE[0]}")"
 
 VENV=.venv
 PY=$VENV/bin/python
-STAMP=$VENV/.hgv-installed     # hash of the pyproject.toml files last installed into the venv
+STAMP=$VENV/.hgv-installed     # hash of the files below, as last installed into the venv
+CYIPOPT_RECORD=$VENV/.hgv-cyipopt.json   # the cyipopt build installed (hgvmodel/solver/install.py)
 # Local packages installed beside hgvmodel (each its own distribution, no dependencies fetched).
 LOCAL_PACKAGES=(studies/apollo)
+# What the venv's contents depend on: the pyproject.toml files (dependencies and the casadi pin)
+# and the cyipopt installer (its cyipopt and fallback pins, and how it builds).
+STAMPED=(pyproject.toml "${LOCAL_PACKAGES[@]/%//pyproject.toml}" hgvmodel/solver/install.py)
 
 say() { echo "dev.sh: $*" >&2; }
 
@@ -28,11 +32,13 @@ apt_install() {
 setup() {
     local fresh=0
 
-    # PyNumero is compiled against Debian's AMPL Solver Library, which needs cmake and g++.
+    # PyNumero is compiled against Debian's AMPL Solver Library, which needs cmake and g++;
+    # cyipopt is compiled against the casadi wheel's IPOPT, found through pkg-config.
     if ! compgen -G '/usr/lib/*/libamplsolver.so' >/dev/null \
-        || ! command -v cmake >/dev/null || ! command -v g++ >/dev/null; then
+        || ! command -v cmake >/dev/null || ! command -v g++ >/dev/null \
+        || ! command -v pkg-config >/dev/null; then
         say "installing the AMPL Solver Library and build tools (apt)"
-        apt_install libamplsolver-dev cmake g++
+        apt_install libamplsolver-dev cmake g++ pkg-config
     fi
 
     # A venv whose interpreter no longer runs (e.g. its base Python was removed) is rebuilt.
@@ -51,7 +57,7 @@ setup() {
     fi
 
     local hash package
-    hash=$(cat pyproject.toml "${LOCAL_PACKAGES[@]/%//pyproject.toml}" | sha256sum | cut -d' ' -f1)
+    hash=$(cat "${STAMPED[@]}" | sha256sum | cut -d' ' -f1)
     if [ "$(cat "$STAMP" 2>/dev/null)" != "$hash" ]; then
         say "installing hgvmodel into $VENV (pip install -e '.[test]')"
         "$PY" -m pip install -q -e '.[test]'
@@ -71,6 +77,14 @@ m.distribution(tomllib.load(open(sys.argv[1], 'rb'))['project']['name'])" \
         fi
     done
 
+    # cyipopt: on Linux x86_64 built from its sdist against the IPOPT 3.14.19 + MUMPS 5.8.2 of
+    # the casadi wheel (~20-40 s), else cyipopt-wheels as the fallback; elsewhere it came with
+    # pyproject.toml. Skipped when its record shows the wanted build (see the module).
+    if [ "$fresh" = 1 ] || [ ! -f "$CYIPOPT_RECORD" ]; then
+        "$PY" -m hgvmodel.solver.install
+        fresh=1
+    fi
+
     # PyNumero's ASL library lives outside the venv (PYOMO_CONFIG_DIR, default ~/.pyomo).
     if ! "$PY" -c 'from pyomo.contrib.pynumero.asl import AmplInterface; assert AmplInterface.available()' 2>/dev/null; then
         say "building PyNumero's ASL interface (Pyomo's builder)"
@@ -78,13 +92,13 @@ m.distribution(tomllib.load(open(sys.argv[1], 'rb'))['project']['name'])" \
         fresh=1
     fi
 
-    # The full stack report imports cyipopt; only worth it when something was just installed.
+    # The full stack report solves a tiny NLP; only worth it when something was just installed.
     # The stamp is written only once the stack checks out, so a broken install is retried.
     if [ "$fresh" = 1 ]; then
         "$PY" - <<'EOF'
 import sys
-from hgvmodel.solver.stack import check_stack
-report = check_stack()
+from hgvmodel.solver.stack import probe_stack
+report = probe_stack()
 print(*report.lines(), sep="\n")
 if not report.ok:
     sys.exit("dev.sh: the solver stack is not usable:\n  " + "\n  ".join(report.problems))

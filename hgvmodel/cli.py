@@ -1,6 +1,7 @@
 """The ``hgv`` command line.
 
     hgv doctor [--fix]                         report the solver stack (exit 1 if broken)
+                                               and which IPOPT and MUMPS solve
     hgv plugins                                list every plugin group
     hgv study NAME --out OUT [--steps A-B] [--no-figures] [--fresh] [--max-solve-seconds S]
               [--case CASE]
@@ -23,10 +24,17 @@ def _doctor(arguments) -> int:
     from hgvmodel.solver import stack
 
     report = stack.check_stack()
+    if not report.ok and arguments.fix and report.cyipopt_version is None:
+        from hgvmodel.solver import install
+
+        print("installing cyipopt ...", flush=True)
+        install.ensure()
+        stack.check_stack.cache_clear()
+        report = stack.check_stack()
     if not report.ok and arguments.fix and report.cyipopt_version is not None:
         print("building PyNumero's ASL interface ...", flush=True)
         stack.build_pynumero()
-        report = stack.check_stack()
+    report = stack.probe_stack()
     print("\n".join(report.lines()))
     if report.ok:
         print("solver stack OK")
@@ -121,7 +129,9 @@ def parser() -> argparse.ArgumentParser:
     commands = main.add_subparsers(dest="command", required=True)
     doctor = commands.add_parser("doctor", help="report the IPOPT/PyNumero solver stack")
     doctor.add_argument(
-        "--fix", action="store_true", help="build PyNumero's ASL interface if missing"
+        "--fix",
+        action="store_true",
+        help="install cyipopt and build PyNumero's ASL interface if missing",
     )
     doctor.set_defaults(run=_doctor)
     plugins = commands.add_parser("plugins", help="list plugins of every group")

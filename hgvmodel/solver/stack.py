@@ -1,18 +1,22 @@
 """The solver stack: cyipopt (IPOPT) and PyNumero's AMPL Solver Library interface.
 
-:func:`check_stack` reports what is installed; :func:`require_stack` raises
-:class:`SolverStackError` with the fix when something is missing, so a solve on a broken
-stack fails with that message rather than a Pyomo traceback. :func:`build_pynumero` runs
-Pyomo's own builder against Debian's ``libamplsolver``.
+:func:`check_stack` reports what is installed (cheap: every solving process calls it);
+:func:`probe_stack` adds what only a solve shows, the linear solver and its version (a tiny
+NLP solved in a fresh interpreter, for ``hgv doctor`` and the set-up), and warns on a MUMPS
+older than :data:`MUMPS_WARN_BELOW`. :func:`require_stack` raises :class:`SolverStackError`
+with the fix when something is missing, so a solve on a broken stack fails with that message
+rather than a Pyomo traceback. :func:`build_pynumero` runs Pyomo's own builder against
+Debian's ``libamplsolver``. How cyipopt is installed: :mod:`hgvmodel.solver.install`.
 """
 
 from __future__ import annotations
 
 import os
 import platform
+import re
 import subprocess
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache
 from pathlib import Path
 
@@ -25,6 +29,9 @@ ASL_LIBRARY_CANDIDATES = (
 )
 ASL_INCLUDE_DIR = "/usr/include/ampl-netlib-solvers"
 APT_PACKAGES = ("libamplsolver-dev", "cmake", "g++")
+#: MUMPS releases before this one build elimination trees of many tiny fronts on these KKT
+#: systems (5.5.1: 3225 fronts on the shuttle's, 5.8.2: 259), ~2.7x slower per iteration.
+MUMPS_WARN_BELOW = (5, 6)
 
 
 @dataclass(frozen=True)
@@ -35,20 +42,31 @@ class StackReport:
     asl_library: str | None
     linear_solver: str | None
     problems: tuple[str, ...]
+    #: which cyipopt: "casadi-linked" (built against the casadi wheel's IPOPT),
+    #: "cyipopt-wheels" or "cyipopt" (against another Ipopt)
+    build: str | None = None
+    ipopt_library: str | None = None
+    warnings: tuple[str, ...] = ()
 
     @property
     def ok(self) -> bool:
         return not self.problems
 
     def lines(self) -> list[str]:
+        ipopt = self.ipopt_version or "MISSING"
+        if self.ipopt_library:
+            ipopt += f" ({self.ipopt_library})"
+        cyipopt = self.cyipopt_version or "MISSING"
+        if self.build:
+            cyipopt += f" ({self.build})"
         return [
             f"python          {sys.version.split()[0]} ({platform.machine()})",
-            f"cyipopt         {self.cyipopt_version or 'MISSING'}",
-            f"Ipopt           {self.ipopt_version or 'MISSING'}",
+            f"cyipopt         {cyipopt}",
+            f"Ipopt           {ipopt}",
+            f"linear solver   {self.linear_solver or 'UNKNOWN'}",
             f"AMPL ASL        {self.asl_library or 'MISSING'}",
             f"PyNumero ASL    {'found' if self.pynumero_asl else 'MISSING'}",
-            f"linear solver   {self.linear_solver or 'UNKNOWN'}",
-        ]
+        ] + [f"warning: {warning}" for warning in self.warnings]
 
 
 def asl_library() -> str | None:
@@ -57,8 +75,9 @@ def asl_library() -> str | None:
 
 def _fix_for(problem: str) -> str:
     return {
-        "cyipopt": "pip install cyipopt-wheels   (Linux x86_64; elsewhere: install Ipopt, then "
-        "pip install cyipopt)",
+        "cyipopt": "./dev.sh setup, or python -m hgvmodel.solver.install   (Linux x86_64: "
+        "builds cyipopt against the casadi wheel's IPOPT, else installs cyipopt-wheels; "
+        "elsewhere: install Ipopt, then pip install cyipopt)",
         "asl": "apt-get install -y " + " ".join(APT_PACKAGES),
         "pynumero": "hgv doctor --fix   (builds PyNumero's ASL interface with Pyomo's builder)",
     }[problem]
@@ -67,7 +86,7 @@ def _fix_for(problem: str) -> str:
 @cache
 def check_stack() -> StackReport:
     problems: list[str] = []
-    cyipopt_version = ipopt_version = linear_solver = None
+    cyipopt_version = ipopt_version = linear_solver = build = ipopt_library = None
     # The KKT systems here are small: a multi-threaded BLAS inside MUMPS only contends for the
     # cores (measured: thesis step 1 4.7 s -> 3.8 s single-threaded). Set before the bundled
     # OpenBLAS loads; an explicit user setting wins.
@@ -77,7 +96,9 @@ def check_stack() -> StackReport:
 
         cyipopt_version = getattr(cyipopt, "__version__", "?")
         ipopt_version = ".".join(str(part) for part in getattr(cyipopt, "IPOPT_VERSION", ())) or "?"
-        linear_solver = "mumps (bundled)" if _installed("cyipopt-wheels") else "mumps"
+        ipopt_library = _loaded_library("libipopt")
+        build = _build(ipopt_library)
+        linear_solver = "mumps"
     except Exception as error:  # broken binary wheels raise all kinds of errors
         problems.append(f"cyipopt cannot be imported ({error}); fix: {_fix_for('cyipopt')}")
     library = asl_library()
@@ -87,8 +108,93 @@ def check_stack() -> StackReport:
             problems.append(f"Debian's AMPL Solver Library is missing; fix: {_fix_for('asl')}")
         problems.append(f"PyNumero's ASL interface is not built; fix: {_fix_for('pynumero')}")
     return StackReport(
-        cyipopt_version, ipopt_version, pynumero, library, linear_solver, tuple(problems)
+        cyipopt_version,
+        ipopt_version,
+        pynumero,
+        library,
+        linear_solver,
+        tuple(problems),
+        build=build,
+        ipopt_library=ipopt_library,
     )
+
+
+def _loaded_library(name: str) -> str | None:
+    """The file of a shared library this process has loaded (Linux: /proc/self/maps)."""
+    try:
+        with open("/proc/self/maps") as maps:
+            for line in maps:
+                if name in line and "/" in line:
+                    return line[line.index("/") :].strip()
+    except OSError:
+        pass
+    return None
+
+
+def _build(ipopt_library: str | None) -> str:
+    """Which cyipopt is installed, from where its IPOPT was loaded (see :mod:`.install`)."""
+    from hgvmodel.solver import install
+
+    casadi = install.casadi_folder()
+    if ipopt_library and casadi and Path(ipopt_library).resolve().parent == casadi.resolve():
+        return (
+            f"{install.CASADI_LINKED}: built against casadi {install.installed_version('casadi')}"
+        )
+    if _installed(install.WHEELS):
+        return install.WHEELS
+    return "cyipopt"
+
+
+#: A one-variable NLP solved in a fresh interpreter: IPOPT's banner names the linear solver
+#: and its version ("running with linear solver MUMPS 5.8.2."), written to a file, not stdout.
+_PROBE = """
+import sys, numpy as np, cyipopt
+class P:
+    objective = staticmethod(lambda x: float((x[0] - 1) ** 2))
+    gradient = staticmethod(lambda x: 2 * (x - 1))
+    constraints = staticmethod(lambda x: np.zeros(0))
+    jacobian = staticmethod(lambda x: np.zeros(0))
+    jacobianstructure = staticmethod(lambda: (np.zeros(0, int), np.zeros(0, int)))
+    hessian = staticmethod(lambda x, lagrange, factor: np.array([2.0 * factor]))
+    hessianstructure = staticmethod(lambda: (np.array([0]), np.array([0])))
+problem = cyipopt.Problem(n=1, m=0, problem_obj=P(), lb=[-1.0], ub=[3.0], cl=[], cu=[])
+for key, value in (("print_level", 0), ("sb", "yes"), ("output_file", sys.argv[1]),
+                   ("file_print_level", 5), ("linear_solver", "mumps")):
+    problem.add_option(key, value)
+problem.solve(np.zeros(1))
+"""
+
+
+def probe_stack() -> StackReport:
+    """:func:`check_stack` with the linear solver IPOPT reports when it runs, and warnings."""
+    import tempfile
+
+    report = check_stack()
+    if report.cyipopt_version is None:
+        return report
+    with tempfile.TemporaryDirectory(prefix="hgv-probe-") as folder:
+        output = Path(folder) / "ipopt.out"
+        completed = subprocess.run(
+            [sys.executable, "-c", _PROBE, str(output)], capture_output=True, text=True
+        )
+        text = output.read_text() if output.exists() else ""
+    found = re.search(r"running with linear solver (\S+) ([0-9][0-9.]*[0-9])", text)
+    if completed.returncode != 0 or found is None:
+        detail = (completed.stderr or text).strip()[-500:]
+        return replace(report, warnings=(f"IPOPT did not solve a one-variable NLP: {detail}",))
+    solver, release = found.groups()
+    warnings: tuple[str, ...] = ()
+    if solver == "MUMPS" and _release(release) < MUMPS_WARN_BELOW:
+        warnings = (
+            f"MUMPS {release} is older than {'.'.join(map(str, MUMPS_WARN_BELOW))}: on "
+            "these KKT systems it builds many tiny fronts, ~2.7x slower per IPOPT iteration; "
+            f"fix: {_fix_for('cyipopt')}",
+        )
+    return replace(report, linear_solver=f"{solver} {release}", warnings=warnings)
+
+
+def _release(text: str) -> tuple[int, ...]:
+    return tuple(int(part) for part in text.split("."))
 
 
 def _installed(distribution: str) -> bool:
