@@ -23,6 +23,7 @@ def test_doctor_reports_a_working_stack():
     assert completed.returncode == 0, completed.stdout + completed.stderr
     assert "Ipopt" in completed.stdout and "3.14" in completed.stdout
     assert "PyNumero ASL    found" in completed.stdout
+    assert "linear solver   MUMPS " in completed.stdout  # the version IPOPT reports
     assert "solver stack OK" in completed.stdout
 
 

@@ -183,14 +183,22 @@ def probe_stack() -> StackReport:
         detail = (completed.stderr or text).strip()[-500:]
         return replace(report, warnings=(f"IPOPT did not solve a one-variable NLP: {detail}",))
     solver, release = found.groups()
-    warnings: tuple[str, ...] = ()
-    if solver == "MUMPS" and _release(release) < MUMPS_WARN_BELOW:
-        warnings = (
-            f"MUMPS {release} is older than {'.'.join(map(str, MUMPS_WARN_BELOW))}: on "
-            "these KKT systems it builds many tiny fronts, ~2.7x slower per IPOPT iteration; "
-            f"fix: {_fix_for('cyipopt')}",
-        )
-    return replace(report, linear_solver=f"{solver} {release}", warnings=warnings)
+    return replace(
+        report,
+        linear_solver=f"{solver} {release}",
+        warnings=linear_solver_warnings(solver, release),
+    )
+
+
+def linear_solver_warnings(solver: str, release: str) -> tuple[str, ...]:
+    """A warning for a MUMPS older than :data:`MUMPS_WARN_BELOW`, else none."""
+    if solver != "MUMPS" or _release(release) >= MUMPS_WARN_BELOW:
+        return ()
+    return (
+        f"MUMPS {release} is older than {'.'.join(map(str, MUMPS_WARN_BELOW))}: on these KKT "
+        "systems it builds many tiny fronts, ~2.7x slower per IPOPT iteration; "
+        f"fix: {_fix_for('cyipopt')}",
+    )
 
 
 def _release(text: str) -> tuple[int, ...]:
