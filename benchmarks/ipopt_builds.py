@@ -1,5 +1,6 @@
 """Item 3's diagnostic: the CasADi peer's own NLP solved from the same point by hgvmodel's
-IPOPT (cyipopt-wheels, fed CasADi's functions) and by CasADi's bundled IPOPT (``nlpsol``).
+IPOPT (cyipopt, casadi-linked or cyipopt-wheels, fed CasADi's functions) and by CasADi's
+bundled IPOPT (``nlpsol``).
 Same iterates, so the IPOPT + MUMPS time per iteration (outside the evaluations) compares
 the two solver builds alone.
 
@@ -176,9 +177,12 @@ def item_ipopt_builds(report: Report, repeats: int, guess: dict) -> None:
     )
     ours = best_of(lambda: with_cyipopt(nlp), repeats, key="la_s")
     theirs = best_of(lambda: with_casadi(solver, nlp), repeats, key="la_s")
+    from hgvmodel.solver.stack import check_stack
+
+    build = (check_stack().build or "cyipopt").split(":")[0]
     report.add(
         "3",
-        "diagnostic: the peer's NLP on hgvmodel's IPOPT (cyipopt-wheels) vs CasADi's "
+        f"diagnostic: the peer's NLP on hgvmodel's IPOPT ({build}) vs CasADi's "
         "IPOPT, same start: IPOPT + MUMPS time per iteration (outside the evaluations)",
         f"{1e3 * per_iteration(ours):.2f} ms vs {1e3 * per_iteration(theirs):.2f} ms "
         f"({ours['iterations']} vs {theirs['iterations']} iterations): "

@@ -115,6 +115,7 @@ def _versions() -> dict[str, str]:
         "matplotlib",
         "cyipopt-wheels",
         "cyipopt",
+        "casadi",  # its IPOPT and MUMPS, where cyipopt was built against them
     ):
         try:
             versions[package] = version(package)
