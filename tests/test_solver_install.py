@@ -50,7 +50,7 @@ def test_nothing_is_done_when_the_record_matches(venv, monkeypatch):
     assert install.ensure() == 0
 
 
-@pytest.mark.parametrize("change", ["cyipopt", "casadi", "build"])
+@pytest.mark.parametrize("change", ["cyipopt", "casadi", "build", "recipe"])
 def test_a_changed_version_or_build_rebuilds(venv, monkeypatch, tmp_path, change):
     monkeypatch.setattr(install, "wheels_platform", lambda: True)
     monkeypatch.setattr(install, "loaded_build", lambda: {"library": "x"})

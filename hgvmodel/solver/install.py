@@ -41,10 +41,12 @@ CASADI_LINKED = "casadi-linked"
 WHEELS = "cyipopt-wheels"
 #: Linker flags of the build: find libipopt.so.3 in the casadi package beside cyipopt.
 RUNPATH = "-Wl,-rpath,$ORIGIN/../casadi"
+#: Raise when the build recipe changes (not only a pin): the record then asks for a rebuild.
+RECIPE = 1
 
 
 def say(message: str) -> None:
-    print(f"dev.sh: {message}", file=sys.stderr, flush=True)
+    print(f"cyipopt install: {message}", file=sys.stderr, flush=True)
 
 
 def wheels_platform() -> bool:
@@ -74,6 +76,7 @@ def wanted() -> dict:
         "cyipopt": CYIPOPT,
         "casadi": installed_version("casadi"),
         "python": platform.python_version(),
+        "recipe": RECIPE,
     }
 
 
