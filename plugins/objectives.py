@@ -6,9 +6,9 @@ it is given; the core divides by ``scale`` and minimizes or maximizes per ``sens
 
 from __future__ import annotations
 
-from hgvmodel.physics.dynamics import cartesian_position
+from hgvmodel.physics.dynamics import cartesian_position, downrange_crossrange
 from hgvmodel.plugin_api import PYOMO, Objective, stagnation_heat_rate
-from hgvmodel.validation import require_int
+from hgvmodel.validation import require_int, require_range
 
 
 class LongitudinalRange(Objective):
@@ -109,6 +109,42 @@ class Crossrange(Objective):
 
     def expression(self, context):
         return context.final("latitude")
+
+
+class ProjectedRange(Objective):
+    """Maximize the range projected on a direction: ``R (D cos xi + C sin xi)`` [m], with
+    ``D`` and ``C`` the downrange and crossrange angles of the final ground point from the
+    initial one, in the frame of the initial heading
+    (:func:`hgvmodel.physics.dynamics.downrange_crossrange`). Maximized for every ``xi``
+    from 0 (straight ahead) to 180 deg (straight back), it traces the footprint: the
+    reachable region's support function, the boundary of its convex hull.
+
+    Parameters
+    ----------
+    direction_deg : float
+        ``xi`` [deg], -180..180 (positive: to the left of the initial heading).
+    """
+
+    description = "maximize range projected on a direction (downrange cos xi + crossrange sin xi)"
+    reference = "entry footprints, e.g. Vinh, Busemann & Culp (1980), ch. 9"
+    sense = "maximize"
+    unit = "m"
+    scale = 1.0e6
+
+    def __init__(self, direction_deg: float = 0.0):
+        self.direction_deg = require_range(
+            "projected_range.direction_deg", direction_deg, -180.0, 180.0, "deg"
+        )
+
+    def expression(self, context):
+        import math
+
+        names = ("longitude", "latitude", "heading")
+        start = {name: context.initial(name) for name in names}
+        end = {name: context.final(name) for name in names[:2]}
+        downrange, crossrange = downrange_crossrange(start, end, xp=PYOMO)
+        xi = math.radians(self.direction_deg)
+        return context.planet.radius_m * (downrange * math.cos(xi) + crossrange * math.sin(xi))
 
 
 class MinimumHeatLoad(Objective):

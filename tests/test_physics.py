@@ -340,3 +340,31 @@ def test_alpha_dependent_vehicle_uses_angle_of_attack_in_the_forces():
     )
     assert forces.lift == pytest.approx(0.08540 * q * shuttle.reference_area_m2, rel=1e-12)
     assert forces.drag == pytest.approx(0.0790888 * q * shuttle.reference_area_m2, rel=1e-12)
+
+
+def test_downrange_crossrange_match_the_right_spherical_triangle():
+    """An end point at great-circle distance sigma from the start, at angle beta to the left
+    of the start's heading, has crossrange asin(sin sigma sin beta) and downrange
+    atan(tan sigma cos beta) (Napier's rules); the end is placed by the direct geodesic
+    problem on the sphere, written independently of the function under test."""
+    from hgvmodel.physics.dynamics import downrange_crossrange
+
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        lat1, lon1 = rng.uniform(-1.2, 1.2), rng.uniform(-3.0, 3.0)
+        heading = rng.uniform(-np.pi, np.pi)
+        sigma, beta = rng.uniform(0.0, 1.2), rng.uniform(-np.pi / 2, np.pi / 2)
+        azimuth = np.pi / 2 - (heading + beta)  # from north, clockwise
+        lat2 = np.arcsin(
+            np.sin(lat1) * np.cos(sigma) + np.cos(lat1) * np.sin(sigma) * np.cos(azimuth)
+        )
+        lon2 = lon1 + np.arctan2(
+            np.sin(azimuth) * np.sin(sigma) * np.cos(lat1),
+            np.cos(sigma) - np.sin(lat1) * np.sin(lat2),
+        )
+        down, cross = downrange_crossrange(
+            {"longitude": lon1, "latitude": lat1, "heading": heading},
+            {"longitude": lon2, "latitude": lat2},
+        )
+        assert cross == pytest.approx(np.arcsin(np.sin(sigma) * np.sin(beta)), abs=1e-12)
+        assert down == pytest.approx(np.arctan(np.tan(sigma) * np.cos(beta)), abs=1e-12)

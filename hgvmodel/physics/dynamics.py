@@ -24,6 +24,7 @@ other reference in which Vinh et al.'s equations are written), one has
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import NamedTuple
 
 from hgvmodel.physics.mathns import NUMPY
@@ -289,3 +290,29 @@ def cartesian_position(altitude, longitude, latitude, planet: Planet, *, xp=NUMP
         radius * cos_latitude * xp.sin(longitude),
         radius * xp.sin(latitude),
     )
+
+
+def downrange_crossrange(start: Mapping, end: Mapping, *, xp=NUMPY) -> tuple:
+    """Downrange and crossrange angles [rad] of the ground point ``end`` from ``start``.
+
+    ``start`` has ``longitude``, ``latitude`` and ``heading`` (0 east, pi/2 north), ``end``
+    ``longitude`` and ``latitude`` [rad]. In the frame of the start: ``u0`` its unit
+    position, ``d`` the unit vector along its heading, ``c`` the one 90 deg to its left (north
+    for an eastward start), and ``u`` the end's unit position, the downrange angle is
+    ``atan(u.d / u.u0)`` (along the start's great circle; valid below 90 deg, a quarter of
+    the globe) and the crossrange angle ``asin(u.c)`` (from that great circle, positive to
+    the left). Smooth in every argument: usable inside the model (``xp=PYOMO``).
+    """
+    theta0, phi0, psi0 = start["longitude"], start["latitude"], start["heading"]
+    u0 = (xp.cos(phi0) * xp.cos(theta0), xp.cos(phi0) * xp.sin(theta0), xp.sin(phi0))
+    east = (-xp.sin(theta0), xp.cos(theta0), 0.0)
+    north = (-xp.sin(phi0) * xp.cos(theta0), -xp.sin(phi0) * xp.sin(theta0), xp.cos(phi0))
+    along = tuple(xp.cos(psi0) * e + xp.sin(psi0) * n for e, n in zip(east, north, strict=True))
+    left = tuple(-xp.sin(psi0) * e + xp.cos(psi0) * n for e, n in zip(east, north, strict=True))
+    theta, phi = end["longitude"], end["latitude"]
+    u = (xp.cos(phi) * xp.cos(theta), xp.cos(phi) * xp.sin(theta), xp.sin(phi))
+
+    def dot(a, b):
+        return sum(x * y for x, y in zip(a, b, strict=True))
+
+    return xp.atan(dot(u, along) / dot(u, u0)), xp.asin(dot(u, left))

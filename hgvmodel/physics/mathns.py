@@ -3,8 +3,8 @@
 Physics functions take ``xp`` (the math namespace) as a keyword argument: ``NUMPY`` for
 arrays and floats (propagation, post-processing) or ``PYOMO`` for Pyomo expressions (the
 transcribed model), ``SCALAR`` for plain floats (ODE right-hand sides). All expose
-``exp, log, sin, cos, tan, sqrt`` and ``where(condition, if_true, if_false)`` (an if-then-else
-that Pyomo writes as such into the NL file).
+``exp, log, sin, cos, tan, sqrt, atan, asin`` and ``where(condition, if_true, if_false)``
+(an if-then-else that Pyomo writes as such into the NL file).
 """
 
 from __future__ import annotations
@@ -15,7 +15,15 @@ from types import SimpleNamespace
 import numpy as np
 
 NUMPY = SimpleNamespace(
-    exp=np.exp, log=np.log, sin=np.sin, cos=np.cos, tan=np.tan, sqrt=np.sqrt, where=np.where
+    exp=np.exp,
+    log=np.log,
+    sin=np.sin,
+    cos=np.cos,
+    tan=np.tan,
+    sqrt=np.sqrt,
+    atan=np.arctan,
+    asin=np.arcsin,
+    where=np.where,
 )
 #: Python floats only: several times faster than NumPy on scalars (ODE right-hand sides).
 SCALAR = SimpleNamespace(
@@ -25,6 +33,8 @@ SCALAR = SimpleNamespace(
     cos=math.cos,
     tan=math.tan,
     sqrt=math.sqrt,
+    atan=math.atan,
+    asin=math.asin,
     where=lambda condition, if_true, if_false: if_true if condition else if_false,
 )
 
@@ -38,7 +48,15 @@ def _pyomo_namespace() -> SimpleNamespace:
         return pyo.Expr_if(IF=condition, THEN=if_true, ELSE=if_false)
 
     return SimpleNamespace(
-        exp=pyo.exp, log=pyo.log, sin=pyo.sin, cos=pyo.cos, tan=pyo.tan, sqrt=pyo.sqrt, where=where
+        exp=pyo.exp,
+        log=pyo.log,
+        sin=pyo.sin,
+        cos=pyo.cos,
+        tan=pyo.tan,
+        sqrt=pyo.sqrt,
+        atan=pyo.atan,
+        asin=pyo.asin,
+        where=where,
     )
 
 
