@@ -4,12 +4,14 @@
     hgv plugins                                list every plugin group
     hgv study NAME --out OUT [--steps A-B] [--no-figures] [--fresh] [--max-solve-seconds S]
               [--case CASE]
+    hgv sweep SPEC.toml --out OUT [--scheduler ADDRESS] [--workers N] [--fresh]
 
 A study resumes by default: finished steps stored in OUT/steps are loaded when their
-configuration is unchanged.
+configuration is unchanged; a sweep likewise reuses the points stored in OUT/points.
 
 Bad input exits with code 2 and a one-line message (no traceback); a study with a step that
-did not converge exits with code 1 after writing what it has.
+did not converge, or a sweep with a point that did not, exits with code 1 after writing what
+it has.
 """
 
 from __future__ import annotations
@@ -114,6 +116,25 @@ def _study(arguments) -> int:
     return 0
 
 
+def _sweep(arguments) -> int:
+    from hgvmodel.sweep import load_sweep, run_sweep
+
+    sweep = load_sweep(Path(arguments.spec))
+    out = Path(arguments.out)
+    result = run_sweep(
+        sweep, out, scheduler=arguments.scheduler, workers=arguments.workers, fresh=arguments.fresh
+    )
+    print(f"wrote {out / 'sweep.parquet'}, {out / 'sweep.csv'} ({len(result.table)} points)")
+    if not result.succeeded:
+        print(
+            f"error: {len(result.failed)} of {len(result.points)} points did not converge "
+            f"({len(result.errors)} task failures); see the status column",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     main = argparse.ArgumentParser(
         prog="hgv", description="Hypersonic glide trajectory optimization with continuation."
@@ -145,6 +166,25 @@ def parser() -> argparse.ArgumentParser:
         "--case", help="study-specific case, e.g. shuttle: unconstrained|heat-limited"
     )
     study.set_defaults(run=_study)
+    sweep = commands.add_parser(
+        "sweep", help="run a sweep file (TOML) as Dask tasks: one row per point in OUT/sweep.*"
+    )
+    sweep.add_argument("spec", help="sweep file (TOML; format in README, 'Sweeps')")
+    sweep.add_argument("--out", required=True, help="output folder")
+    sweep.add_argument(
+        "--scheduler",
+        help="address of a running Dask scheduler (e.g. tcp://host:8786); default: a local "
+        "cluster started and closed by hgv",
+    )
+    sweep.add_argument(
+        "--workers",
+        type=int,
+        help="worker processes of the local cluster (default: one per core; not with --scheduler)",
+    )
+    sweep.add_argument(
+        "--fresh", action="store_true", help="recompute every point (default: reuse OUT/points)"
+    )
+    sweep.set_defaults(run=_sweep)
     return main
 
 

@@ -27,6 +27,7 @@ LAYERS = (
     ("analysis",),
     ("continuation",),
     ("study",),
+    ("sweep",),
     ("cli", "__main__", "__init__"),
 )
 

@@ -110,6 +110,27 @@ def _solve_result(payload: dict | None) -> SolveResult | None:
     )
 
 
+def encode_outcome(outcome: StepOutcome, key: str) -> str:
+    """The stored document of ``outcome`` computed with ``key`` (JSON text, checksummed)."""
+    payload = {
+        "name": outcome.name,
+        "key": key,
+        "status": str(outcome.status),
+        "message": outcome.message,
+        "kind": str(outcome.kind),
+        "wall_time_s": outcome.wall_time_s,
+        "model_origin": str(outcome.model_origin or ""),
+        "attempts": outcome.attempts,
+        "refinement_status": outcome.refinement_status,
+        "trajectory": _trajectory_payload(outcome.trajectory)
+        if outcome.trajectory is not None
+        else None,
+        "solve": _solve_payload(outcome.solve),
+    }
+    document = {"format": FORMAT, "checksum": _checksum(payload), "payload": payload}
+    return json.dumps(document)
+
+
 class StepStore:
     """Stored steps under ``folder`` (usually ``OUT/steps``); ``fresh`` ignores what is there
     (every step is recomputed and overwritten)."""
@@ -131,23 +152,11 @@ class StepStore:
 
     def save(self, index: int, outcome: StepOutcome, key: str) -> Path:
         """Write ``outcome`` (status, wall time, trajectory, solve result ...) atomically."""
-        payload = {
-            "name": outcome.name,
-            "key": key,
-            "status": str(outcome.status),
-            "message": outcome.message,
-            "kind": str(outcome.kind),
-            "wall_time_s": outcome.wall_time_s,
-            "model_origin": str(outcome.model_origin or ""),
-            "attempts": outcome.attempts,
-            "refinement_status": outcome.refinement_status,
-            "trajectory": _trajectory_payload(outcome.trajectory)
-            if outcome.trajectory is not None
-            else None,
-            "solve": _solve_payload(outcome.solve),
-        }
-        document = {"format": FORMAT, "checksum": _checksum(payload), "payload": payload}
-        return atomic_write_text(self.path(index, outcome.name), json.dumps(document))
+        return atomic_write_text(self.path(index, outcome.name), encode_outcome(outcome, key))
+
+    def save_document(self, index: int, name: str, document: str) -> Path:
+        """Write a step's document made by :func:`encode_outcome` (e.g. in another process)."""
+        return atomic_write_text(self.path(index, name), document)
 
     def load_outcome(
         self,

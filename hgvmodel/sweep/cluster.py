@@ -1,0 +1,94 @@
+"""The Dask cluster a sweep runs on: an in-process ``LocalCluster`` (one single-threaded worker
+process per core, started and closed here) or an existing scheduler by address."""
+
+from __future__ import annotations
+
+import logging
+import os
+from contextlib import contextmanager
+
+from hgvmodel.errors import InputError
+from hgvmodel.validation import require_int
+
+#: How long to wait for a scheduler (and for it to have a worker) before giving up [s].
+CONNECT_TIMEOUT_S = 5.0
+MAX_LOCAL_WORKERS = 256
+
+
+def default_workers() -> int:
+    """One worker per core."""
+    return os.cpu_count() or 1
+
+
+def check_cluster_arguments(scheduler, workers: int | None) -> None:
+    """``workers`` is a count for the local cluster, not given with ``scheduler``."""
+    if scheduler is not None and workers is not None:
+        raise InputError(
+            "--workers sets the size of the local cluster; with --scheduler the "
+            "scheduler's own workers run the sweep (give one or the other)"
+        )
+    if workers is not None:
+        require_int("--workers", workers, 1, MAX_LOCAL_WORKERS)
+
+
+@contextmanager
+def dask_client(scheduler=None, workers: int | None = None):
+    """A ``distributed.Client``: on ``scheduler`` (an address, or a ``Client`` that stays
+    open), else on a new ``LocalCluster`` of ``workers`` processes (default: one per core)
+    with one thread each, closed on exit. An unreachable scheduler, or one without workers,
+    is an :class:`~hgvmodel.errors.InputError` after :data:`CONNECT_TIMEOUT_S`."""
+    from distributed import Client
+
+    if isinstance(scheduler, Client):
+        yield scheduler
+        return
+    check_cluster_arguments(scheduler, workers)
+    if scheduler is not None:
+        client = _connect(str(scheduler))
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    yield from _local(default_workers() if workers is None else workers)
+
+
+def _connect(address: str):
+    from distributed import Client
+
+    try:
+        client = Client(address, timeout=CONNECT_TIMEOUT_S)
+    except (OSError, TimeoutError, ValueError, TypeError) as error:
+        raise InputError(
+            f"--scheduler {address!r}: no Dask scheduler answered within "
+            f"{CONNECT_TIMEOUT_S:g} s ({type(error).__name__}: {error})"
+        ) from None
+    try:
+        client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+    except (OSError, TimeoutError) as error:
+        client.close()
+        raise InputError(
+            f"--scheduler {address!r}: the scheduler has no worker after "
+            f"{CONNECT_TIMEOUT_S:g} s ({type(error).__name__})"
+        ) from None
+    return client
+
+
+def _local(count: int):
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(
+        n_workers=count,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+    )
+    try:
+        client = Client(cluster)
+        try:
+            yield client
+        finally:
+            client.close()
+    finally:
+        cluster.close()

@@ -1,0 +1,280 @@
+"""What a sweep is: a base problem (or a study's step), the parameters to vary, and how its
+points are chained (:class:`Sweep`); and the points it expands to (:func:`expand`).
+
+Points are the Cartesian product of the :class:`Parameter` values (grids or lists, the last
+parameter varying fastest), repeated for each of ``samples`` random draws of the
+:class:`RandomParameter` values (seeded: the same ``seed`` gives the same points). Each point
+is the base problem with its values set (:mod:`hgvmodel.sweep.paths`), validated when
+expanded, before anything is solved.
+
+Chaining: without a :class:`Chain` every point is its own task, seeded by the base solution
+(``start="base"``) or by the problem's default guess (``start="cold"``). With
+``Chain(along=PATH)`` the points that differ only in that parameter form a chain, ordered as
+the parameter's values are given, each point seeded by the one before it (continuation); the
+first by the base solution or the default guess. ``segments`` cuts every chain into that many
+contiguous pieces, which run in parallel (each seeded like a first point).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hgvmodel import registry
+from hgvmodel.continuation.retry import RetryPolicy
+from hgvmodel.errors import InputError
+from hgvmodel.problem import GlideProblem
+from hgvmodel.solver import SolverOptions
+from hgvmodel.sweep.paths import coerce, get_value, parse_path, set_value
+from hgvmodel.validation import require_finite, require_int, require_positive
+
+#: Most points one sweep may have.
+MAX_POINTS = 1_000_000
+STARTS = ("base", "cold")
+DISTRIBUTIONS = ("uniform", "normal")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Parameter:
+    """A parameter taking each of ``values`` in turn (a list, or a grid: see :func:`grid`)."""
+
+    path: str
+    values: tuple
+
+    def __post_init__(self) -> None:
+        parse_path(self.path)
+        values = tuple(self.values) if isinstance(self.values, list | tuple) else None
+        if values is None:
+            raise InputError(f"parameter {self.path!r}: values must be a list, got {self.values!r}")
+        if not values:
+            raise InputError(f"parameter {self.path!r}: values is empty (give at least one)")
+        for value in values:
+            if isinstance(value, int | float) and not isinstance(value, bool):
+                require_finite(f"parameter {self.path!r} value", value)
+        object.__setattr__(self, "values", values)
+
+
+def grid(path: str, start: float, stop: float, num: int) -> Parameter:
+    """``num`` evenly spaced values from ``start`` to ``stop`` (both included)."""
+    start = require_finite(f"parameter {path!r} grid.start", start)
+    stop = require_finite(f"parameter {path!r} grid.stop", stop)
+    require_int(f"parameter {path!r} grid.num", num, 1, MAX_POINTS)
+    return Parameter(path=path, values=tuple(float(v) for v in np.linspace(start, stop, num)))
+
+
+@dataclass(frozen=True, kw_only=True)
+class RandomParameter:
+    """A parameter drawn at random for each sample: ``uniform`` in ``[low, high)`` or
+    ``normal`` with ``mean`` and ``std``."""
+
+    path: str
+    distribution: str = "uniform"
+    low: float | None = None
+    high: float | None = None
+    mean: float | None = None
+    std: float | None = None
+
+    def __post_init__(self) -> None:
+        parse_path(self.path)
+        name = f"parameter {self.path!r} random"
+        if self.distribution == "uniform":
+            low = require_finite(f"{name}.low", self.low)
+            high = require_finite(f"{name}.high", self.high)
+            if not low < high:
+                raise InputError(f"{name}: need low < high, got low={low!r}, high={high!r}")
+        elif self.distribution == "normal":
+            require_finite(f"{name}.mean", self.mean)
+            require_positive(f"{name}.std", self.std)
+        else:
+            raise InputError(
+                f"{name}.distribution must be one of {DISTRIBUTIONS}, got {self.distribution!r}"
+            )
+
+    def draw(self, generator: np.random.Generator) -> float:
+        if self.distribution == "uniform":
+            return float(generator.uniform(self.low, self.high))
+        return float(generator.normal(self.mean, self.std))
+
+
+@dataclass(frozen=True, kw_only=True)
+class Chain:
+    """Continuation along the parameter ``along`` (its values in the given order), the chains
+    cut into ``segments`` contiguous pieces."""
+
+    along: str
+    segments: int = 1
+
+    def __post_init__(self) -> None:
+        parse_path(self.along)
+        require_int("chain.segments", self.segments, 1, MAX_POINTS)
+
+
+@dataclass(frozen=True, kw_only=True)
+class StudyStep:
+    """The step named ``step`` of the registered study ``study`` (``options``: keyword
+    arguments of the study's factory). The study's steps up to it are run (and stored under
+    ``OUT/base``) to give the base problem and the solution that seeds the sweep."""
+
+    study: str
+    step: str
+    options: Mapping[str, object] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Sweep:
+    """A sweep over ``parameters`` around ``base``.
+
+    Parameters
+    ----------
+    base : GlideProblem or StudyStep
+        The problem every point changes. A :class:`GlideProblem` base is solved once (in the
+        calling process) when ``start="base"``.
+    parameters : tuple of Parameter / RandomParameter
+    samples, seed : int
+        Random draws of the :class:`RandomParameter` values, and the generator's seed.
+    chain : Chain, optional
+        Continuation along one parameter (default: every point independent).
+    start : str
+        ``"base"``: a chain's first point (every point without a chain) is seeded by the
+        base solution; ``"cold"``: by the problem's default guess (nothing solved first).
+    path_constraints : tuple
+        Path constraints added to the base problem (e.g. a heat-rate limit to vary).
+    solver : SolverOptions, optional
+        IPOPT settings of the points (default: the study's, or IPOPT's defaults).
+    retry : RetryPolicy
+    name : str
+    """
+
+    base: GlideProblem | StudyStep
+    parameters: tuple[Parameter | RandomParameter, ...]
+    samples: int = 0
+    seed: int = 0
+    chain: Chain | None = None
+    start: str = "base"
+    path_constraints: tuple = ()
+    solver: SolverOptions | None = None
+    retry: RetryPolicy = field(default_factory=RetryPolicy)
+    name: str = "sweep"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.base, GlideProblem | StudyStep):
+            raise InputError(f"sweep base must be a GlideProblem or StudyStep, got {self.base!r}")
+        object.__setattr__(self, "parameters", tuple(self.parameters))
+        if not self.parameters:
+            raise InputError("a sweep needs at least one parameter")
+        for parameter in self.parameters:
+            if not isinstance(parameter, Parameter | RandomParameter):
+                raise InputError(f"sweep parameter {parameter!r} is not a Parameter")
+        paths = [parameter.path for parameter in self.parameters]
+        repeated = sorted({path for path in paths if paths.count(path) > 1})
+        if repeated:
+            raise InputError(f"sweep parameters must differ; repeated: {repeated}")
+        self._check_random()
+        if self.start not in STARTS:
+            raise InputError(f"sweep start must be one of {STARTS}, got {self.start!r}")
+        if self.chain is not None:
+            grids = [p.path for p in self.parameters if isinstance(p, Parameter)]
+            if self.chain.along not in grids:
+                raise InputError(
+                    f"chain.along = {self.chain.along!r} must be one of the list or grid "
+                    f"parameters: {grids}"
+                )
+        if math.prod(self.shape()) > MAX_POINTS:
+            raise InputError(
+                f"the sweep has {math.prod(self.shape())} points; at most {MAX_POINTS}"
+            )
+
+    def _check_random(self) -> None:
+        randoms = [p.path for p in self.parameters if isinstance(p, RandomParameter)]
+        if randoms:
+            require_int("random.samples", self.samples, 1, MAX_POINTS)
+        elif self.samples:
+            raise InputError("random.samples is given, but no parameter is random")
+        require_int("random.seed", self.seed, 0, 2**63 - 1)
+
+    def shape(self) -> tuple[int, ...]:
+        """Samples (1 without random parameters) x the number of values of each list/grid."""
+        lists = [len(p.values) for p in self.parameters if isinstance(p, Parameter)]
+        return (max(self.samples, 1), *lists)
+
+
+@dataclass(frozen=True)
+class Point:
+    """One point: its number, its parameter values, its problem, and its place in a chain."""
+
+    index: int
+    name: str
+    values: Mapping[str, object]
+    problem: GlideProblem
+    chain: int = 0
+    position: int = 0  # within its chain
+
+
+def point_name(index: int, count: int) -> str:
+    return f"p{index:0{max(5, len(str(count - 1)))}d}"
+
+
+def with_constraints(problem: GlideProblem, constraints: tuple) -> GlideProblem:
+    """``problem`` with ``constraints`` (objects or ``{"type": ...}`` tables) added."""
+    if not constraints:
+        return problem
+    return problem.with_changes(path_constraints=(*problem.path_constraints, *constraints))
+
+
+def expand(sweep: Sweep, base: GlideProblem) -> list[Point]:
+    """Every point of ``sweep`` around ``base``, each problem built and validated, grouped
+    into chains (see the module's docstring)."""
+    for parameter in sweep.parameters:
+        get_value(base, parameter.path)  # the path exists (or InputError naming it)
+    lists = [p for p in sweep.parameters if isinstance(p, Parameter)]
+    randoms = [p for p in sweep.parameters if isinstance(p, RandomParameter)]
+    generator = np.random.default_rng(sweep.seed)
+    combinations = []
+    for _ in range(max(sweep.samples, 1)):
+        drawn = {p.path: p.draw(generator) for p in randoms}
+        for values in itertools.product(*(p.values for p in lists)):
+            combinations.append(
+                {**dict(zip((p.path for p in lists), values, strict=True)), **drawn}
+            )
+    chains = _chains(sweep, combinations)
+    count = len(combinations)
+    points = []
+    for index, values in enumerate(combinations):
+        chain, position = chains[index]
+        problem = _point_problem(base, values, index)
+        points.append(Point(index, point_name(index, count), values, problem, chain, position))
+    return points
+
+
+def _point_problem(base: GlideProblem, values: Mapping[str, object], index: int) -> GlideProblem:
+    problem = base
+    try:
+        for path, value in values.items():
+            problem = set_value(problem, path, coerce(path, get_value(problem, path), value))
+        registry.objectives.create(problem.objective, **problem.objective_options)
+    except InputError as error:
+        shown = ", ".join(f"{path}={value!r}" for path, value in values.items())
+        raise InputError(f"sweep point {index} ({shown}): {error}") from None
+    return problem
+
+
+def _chains(sweep: Sweep, combinations: list[dict]) -> dict[int, tuple[int, int]]:
+    """Point index -> (chain number, position in the chain)."""
+    if sweep.chain is None:
+        return {index: (index, 0) for index in range(len(combinations))}
+    along = sweep.chain.along
+    groups: dict[tuple, list[int]] = {}
+    for index, values in enumerate(combinations):
+        others = tuple((k, repr(v)) for k, v in values.items() if k != along)
+        groups.setdefault(others, []).append(index)
+    assigned, number = {}, 0
+    for members in groups.values():
+        for piece in np.array_split(np.array(members), min(sweep.chain.segments, len(members))):
+            for position, index in enumerate(piece.tolist()):
+                assigned[index] = (number, position)
+            number += 1
+    return assigned

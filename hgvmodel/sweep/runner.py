@@ -1,0 +1,319 @@
+"""Run a sweep on Dask and write its outputs.
+
+Output layout of ``run_sweep(sweep, out)``::
+
+    OUT/sweep.parquet, OUT/sweep.csv           one row per point: point, its parameter values,
+                                               chain, position, then a study summary's columns
+    OUT/sweep.json                             the sweep, counts, failures, timings, versions
+    OUT/points/<point>/solution.json           the stored point (step store format and keys)
+    OUT/points/<point>/trajectory.parquet      its trajectory table (display units)
+    OUT/points/<point>/row.json                its summary row and key (written last)
+    OUT/base/<NN>_<step>/solution.json         the base steps (stored steps)
+
+Order of work: the sweep is checked and expanded into its points (every problem validated),
+the cluster is reached, and only then is anything solved or written. The base is solved in
+this process; each chain of points is one Dask task (:func:`~hgvmodel.sweep.tasks.run_chain`);
+results are written here as tasks finish. A rerun reuses every point whose stored key matches
+and resumes a chain from its last stored point.
+"""
+
+from __future__ import annotations
+
+import time
+import uuid
+from collections.abc import Callable
+from contextlib import ExitStack
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pandas as pd
+
+from hgvmodel.continuation import Solve
+from hgvmodel.continuation.store import step_key
+from hgvmodel.sweep.base import Base, plan, resolve
+from hgvmodel.sweep.cluster import check_cluster_arguments, dask_client
+from hgvmodel.sweep.definition import Point, Sweep, expand, with_constraints
+from hgvmodel.sweep.outputs import PointStore, table, write_manifest, write_table
+from hgvmodel.sweep.tasks import ChainTask, PointTask, lead_columns, run_chain, warm_up
+
+
+@dataclass
+class SweepResult:
+    """What :func:`run_sweep` gives: the table (one row per point) and what happened."""
+
+    sweep: Sweep
+    points: list[Point]
+    table: pd.DataFrame
+    failed: list[str]  # points without a converged solution (failed, skipped, lost)
+    errors: list[str]  # tasks that raised, or whose worker died
+    reused: int  # points loaded from the store
+    timings: dict[str, float] = field(default_factory=dict)
+    #: point -> seconds in its worker (model, solve, re-propagation, tables), solved points
+    task_seconds: dict[str, float] = field(default_factory=dict)
+    #: point -> the step's own wall time (model and IPOPT), solved points
+    solve_seconds: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def succeeded(self) -> bool:
+        return not self.failed and not self.errors
+
+
+def run_sweep(
+    sweep: Sweep,
+    out: Path | None = None,
+    *,
+    scheduler=None,
+    workers: int | None = None,
+    progress: Callable[[str], None] | None = print,
+    fresh: bool = False,
+) -> SweepResult:
+    """Run ``sweep`` on Dask; with ``out``, store every point and write the table there.
+
+    ``scheduler``: an address (``tcp://host:8786``) or a ``distributed.Client``; default a
+    ``LocalCluster`` of ``workers`` processes (default one per core), started and closed
+    here. ``fresh=True`` recomputes every point (and the base).
+    """
+    started = time.perf_counter()
+    say = progress or (lambda message: None)
+    check_cluster_arguments(scheduler, workers)
+    base_plan = plan(sweep)
+    points = None
+    if base_plan.static_problem is not None:  # validate every point before anything runs
+        points = expand(sweep, with_constraints(base_plan.static_problem, sweep.path_constraints))
+    with ExitStack() as stack:
+        client = None
+        if scheduler is not None:  # reach it (or fail) before anything is solved or written
+            client = stack.enter_context(dask_client(scheduler, workers))
+        timings = {"connect_s": time.perf_counter() - started}
+        base = resolve(sweep, base_plan, out, fresh=fresh, progress=progress)
+        timings["base_s"] = time.perf_counter() - started - timings["connect_s"]
+        if points is None:
+            points = expand(sweep, base.problem)
+        store = PointStore(Path(out) / "points", fresh=fresh) if out is not None else None
+        run = _Run(sweep, points, base, store, say)
+        run.plan_tasks()
+        if run.tasks and client is None:  # the local cluster starts only if there is work
+            starting = time.perf_counter()
+            client = stack.enter_context(dask_client(None, workers))
+            timings["cluster_start_s"] = time.perf_counter() - starting
+        if run.tasks:
+            warming = time.perf_counter()
+            client.run(warm_up, points[0].problem)  # every worker, in parallel
+            timings["warm_up_s"] = time.perf_counter() - warming
+        solving = time.perf_counter()
+        run.execute(client)
+        timings["points_s"] = time.perf_counter() - solving
+        cluster = {"scheduler": None, "workers": 0}
+        if client is not None:
+            cluster = {
+                "scheduler": client.scheduler.address,
+                "workers": len(client.scheduler_info().get("workers", {})),
+            }
+    frame = table([run.rows[point.index] for point in points])
+    result = SweepResult(
+        sweep=sweep,
+        points=points,
+        table=frame,
+        failed=[p.name for p in points if not run.rows[p.index].get("converged", False)],
+        errors=run.errors,
+        reused=run.reused,
+        timings=timings,
+        task_seconds=run.task_seconds,
+        solve_seconds=run.solve_seconds,
+    )
+    timings["total_s"] = time.perf_counter() - started
+    if out is not None:
+        write_table(Path(out), frame)
+        write_manifest(Path(out), _manifest(result, run, cluster))
+    say(_final_line(result))
+    return result
+
+
+def point_keys(points: list[Point], base: Base) -> dict[int, str]:
+    """Each point's store key, as the continuation manager computes it: the point's problem,
+    its seed's key (the previous point of its chain, else the base's) and the settings."""
+    keys, previous = {}, {}
+    for point in sorted(points, key=lambda p: (p.chain, p.position)):
+        seed_key = previous.get(point.chain, base.seed_key if base.seed is not None else "")
+        keys[point.index] = step_key(repr(point.problem), seed_key, base.solver)
+        previous[point.chain] = keys[point.index]
+    return keys
+
+
+class _Run:
+    """The points' state during one run: stored rows, tasks, results as they arrive."""
+
+    def __init__(self, sweep: Sweep, points: list[Point], base: Base, store, say) -> None:
+        self.sweep, self.points, self.base, self.store, self.say = sweep, points, base, store, say
+        self.keys = point_keys(points, base)
+        self.rows: dict[int, dict] = {}
+        self.errors: list[str] = []
+        self.tasks: list[tuple[ChainTask, object]] = []
+        self.task_seconds: dict[str, float] = {}
+        self.solve_seconds: dict[str, float] = {}
+        self.reused = 0
+        self.failed = 0
+        self._last_line = 0.0
+
+    def _point_task(self, point: Point) -> PointTask:
+        return PointTask(
+            index=point.index,
+            name=point.name,
+            values=dict(point.values),
+            problem=point.problem,
+            key=self.keys[point.index],
+            chain=point.chain,
+            position=point.position,
+        )
+
+    def plan_tasks(self) -> None:
+        """Reuse stored points; one task per chain remainder, seeded by its last stored point
+        (or by the base)."""
+        chains: dict[int, list[Point]] = {}
+        for point in self.points:
+            chains.setdefault(point.chain, []).append(point)
+        for members in chains.values():
+            members.sort(key=lambda p: p.position)
+            start, seed = self._resume(members)
+            self.reused += start
+            if start < len(members):
+                tasks = tuple(self._point_task(p) for p in members[start:])
+                seed_key = self.keys[members[start - 1].index] if start else self.base.seed_key
+                task = ChainTask(
+                    tasks, seed_key, self.base.solver, self.sweep.retry, self.base.summary_columns
+                )
+                self.tasks.append((task, seed))
+
+    def _resume(self, members: list[Point]) -> tuple[int, object]:
+        """How many leading points of a chain are stored, and the seed of the rest (the base
+        seed if none; the last stored point's outcome otherwise)."""
+        count = 0
+        if self.store is not None:
+            for point in members:
+                row = self.store.stored_row(point.name, self.keys[point.index])
+                if row is None:
+                    break
+                self.rows[point.index] = row
+                count += 1
+        while count:
+            last = members[count - 1]
+            step = Solve(name=last.name, number=last.index, problem=last.problem)
+            key = self.keys[last.index]
+            seed = self.store.load_outcome(last.index, step, None, last.problem, key)
+            if seed is not None:
+                return count, seed
+            self.store.forget(last.name)  # damaged: recompute it and go on from the one before
+            del self.rows[last.index]
+            count -= 1
+        return 0, self.base.seed
+
+    def execute(self, client) -> None:
+        from distributed import as_completed
+
+        points = len(self.points)
+        chains = len({p.chain for p in self.points})
+        self.say(
+            f"sweep '{self.sweep.name}': {points} points in {chains} chains, "
+            f"{self.reused} stored points reused, {len(self.tasks)} tasks to run"
+        )
+        if not self.tasks:
+            return
+        shared = client.scatter(self.base.seed) if self.base.seed is not None else None
+        token = uuid.uuid4().hex[:8]
+        futures = {}
+        for task, seed in self.tasks:
+            argument = shared if seed is self.base.seed and seed is not None else seed
+            key = f"hgv-sweep-chain-{task.points[0].chain}-{token}"
+            futures[client.submit(run_chain, task, argument, key=key, pure=False)] = task
+        for future in as_completed(list(futures)):
+            self._collect(future, futures[future])
+            self._progress(client, futures)
+            future.release()
+
+    def _collect(self, future, task: ChainTask) -> None:
+        if future.status == "finished":
+            for result in future.result():
+                if self.store is not None:
+                    self.store.save_point(result)
+                self.rows[result.index] = result.row
+                self.task_seconds[result.name] = result.task_seconds
+                self.solve_seconds[result.name] = result.solve_seconds
+                self.failed += not result.converged
+            return
+        message = describe_failure(future.exception())
+        names = f"{task.points[0].name}..{task.points[-1].name}"
+        self.errors.append(f"chain {task.points[0].chain} ({names}): {message}")
+        for point in task.points:
+            self.rows[point.index] = {
+                **lead_columns(point),
+                "name": point.name,
+                "status": message,
+                "converged": False,
+            }
+            self.failed += 1
+
+    def _progress(self, client, futures: dict) -> None:
+        done = sum(1 for p in self.points if p.index in self.rows)
+        now = time.perf_counter()
+        if done < len(self.points) and now - self._last_line < 1.0:
+            return
+        self._last_line = now
+        keys = {future.key for future in futures if not future.done()}
+        running = sum(len(set(tasks) & keys) for tasks in client.processing().values())
+        self.say(
+            f"sweep: {done}/{len(self.points)} points done, {self.failed} failed, "
+            f"{running} chains running, {len(keys) - running} waiting"
+        )
+
+
+def describe_failure(error: BaseException) -> str:
+    """A task's failure as a status: its worker died (every retry), or it raised."""
+    from distributed import KilledWorker
+
+    if isinstance(error, KilledWorker):
+        return (
+            "worker_died: the worker running this chain died (the scheduler retried it on "
+            f"another worker up to its allowed failures): {error}"
+        )
+    return f"error: {type(error).__name__}: {error}"
+
+
+def _final_line(result: SweepResult) -> str:
+    total = len(result.points)
+    converged = total - len(result.failed)
+    line = (
+        f"sweep '{result.sweep.name}': {converged}/{total} points converged "
+        f"({result.reused} reused), {result.timings['total_s']:.1f} s"
+    )
+    if result.failed:
+        line += f"; not converged: {', '.join(result.failed[:10])}"
+        line += " ..." if len(result.failed) > 10 else ""
+    for error in result.errors:
+        line += f"\n  {error}"
+    return line
+
+
+def _manifest(result: SweepResult, run: _Run, cluster: dict) -> dict:
+    sweep = result.sweep
+    return {
+        "sweep": sweep.name,
+        "base": repr(sweep.base) if not hasattr(sweep.base, "vehicle") else "GlideProblem",
+        "parameters": [
+            {"path": p.path, "values": list(getattr(p, "values", ())) or repr(p)}
+            for p in sweep.parameters
+        ],
+        "samples": sweep.samples,
+        "seed": sweep.seed,
+        "chain": repr(sweep.chain),
+        "start": sweep.start,
+        "points": len(result.points),
+        "chains": len({p.chain for p in result.points}),
+        "tasks": len(run.tasks),
+        "reused": result.reused,
+        "failed": result.failed,
+        "errors": result.errors,
+        "cluster": cluster,
+        "solver_options": run.base.solver.ipopt_options(warm=False),
+        "timings_s": result.timings,
+        "succeeded": result.succeeded,
+    }

@@ -1,0 +1,159 @@
+"""What one Dask task does, in its worker: solve a chain of sweep points.
+
+A :class:`ChainTask` holds plain data only: the points' problems (frozen dataclasses), their
+store keys, the seed (a :class:`~hgvmodel.continuation.StepOutcome` without its Pyomo
+model: trajectory and multipliers) and the IPOPT settings. :func:`run_chain` builds every
+model inside the worker -- each point seeded by the one before it, on its model (a point
+that changes only bounds or limits is solved on its predecessor's NLP) -- and returns, per
+point, a :class:`PointResult`: the summary row (the columns of a study's ``summary.csv``),
+the trajectory table and the stored-step document, all plain data. No Pyomo object crosses
+a process boundary.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, replace
+
+import pandas as pd
+
+from hgvmodel.analysis.results import phase_vehicles, summary_row, trajectory_frame
+from hgvmodel.analysis.verification import verify
+from hgvmodel.continuation import ContinuationManager, RetryPolicy, Solve, StepKind, StepOutcome
+from hgvmodel.continuation.store import encode_outcome
+from hgvmodel.problem import GlideProblem
+from hgvmodel.solver import SolverOptions
+
+
+@dataclass(frozen=True)
+class PointTask:
+    """One point of a chain: its number and name, parameter values, problem and store key."""
+
+    index: int
+    name: str
+    values: Mapping[str, object]
+    problem: GlideProblem
+    key: str
+    chain: int
+    position: int
+
+
+@dataclass(frozen=True)
+class ChainTask:
+    """Points solved in order, the first seeded by the task's seed (an argument of
+    :func:`run_chain` of its own, so that one base solution is shipped to each worker once)
+    whose store key is ``seed_key``."""
+
+    points: tuple[PointTask, ...]
+    seed_key: str
+    solver: SolverOptions
+    retry: RetryPolicy
+    summary_columns: Callable[[StepOutcome], Mapping[str, object]] | None = None
+
+
+@dataclass
+class PointResult:
+    """What a task returns for one point (plain data)."""
+
+    index: int
+    name: str
+    key: str
+    row: dict
+    trajectory: pd.DataFrame | None
+    document: str | None  # the stored step (None for a point skipped after a failure)
+    task_seconds: float  # in the worker: model, solve, re-propagation, tables
+    solve_seconds: float  # the step's own wall time (model and IPOPT)
+
+    @property
+    def converged(self) -> bool:
+        return bool(self.row.get("converged", False))
+
+
+class KeyMismatchError(RuntimeError):
+    """A worker computes other store keys than the client: another hgvmodel version."""
+
+
+def lead_columns(point: PointTask) -> dict:
+    """The columns every row starts with: point, its parameter values, chain and position."""
+    return {
+        "point": point.name,
+        **dict(point.values),
+        "chain": point.chain,
+        "position": point.position,
+    }
+
+
+def point_row(point: PointTask, outcome: StepOutcome, summary_columns=None):
+    """``(row, trajectory frame)`` of a finished point, as a study tabulates a step."""
+    frame = verification = None
+    if outcome.trajectory is not None:
+        vehicles = phase_vehicles(outcome)
+        frame = trajectory_frame(outcome.trajectory, vehicles, outcome.planet)
+        verification = verify(outcome.trajectory, vehicles, outcome.planet)
+    row = summary_row(outcome, frame, verification)
+    row.update(step=point.index, index=point.index, converged=outcome.converged)
+    if summary_columns is not None:
+        row.update(summary_columns(outcome))
+    return {**lead_columns(point), **row}, frame
+
+
+def run_chain(task: ChainTask, seed: StepOutcome | None = None) -> list[PointResult]:
+    """Solve the chain's points in order (in this process), the first seeded by ``seed``
+    (``None``: the default guess); one result per point."""
+    manager = ContinuationManager(solver=task.solver, retry=task.retry)
+    previous = None
+    if seed is not None:
+        manager.outcomes.append(replace(seed, model=None, index=0))
+        manager.keys[seed.name] = task.seed_key
+        previous = seed.name
+    results = []
+    for point in task.points:
+        started = time.perf_counter()
+        if previous is not None:
+            manager.models.expect(previous)  # the point takes its seed's model, no clone
+        step = Solve(name=point.name, number=point.index, problem=point.problem)
+        outcome = manager.run_step(step)
+        previous = point.name
+        document = None
+        if outcome.kind != StepKind.SKIPPED:
+            key = manager.keys[point.name]
+            if key != point.key:
+                raise KeyMismatchError(
+                    f"sweep point {point.name}: this worker's store key differs from the "
+                    "client's; run the same hgvmodel version on the client and every worker"
+                )
+            document = encode_outcome(outcome, key)
+        row, frame = point_row(point, outcome, task.summary_columns)
+        results.append(
+            PointResult(
+                index=point.index,
+                name=point.name,
+                key=point.key,
+                row=row,
+                trajectory=frame,
+                document=document,
+                task_seconds=time.perf_counter() - started,
+                solve_seconds=outcome.wall_time_s,
+            )
+        )
+    return results
+
+
+def warm_up(problem: GlideProblem | None = None) -> None:
+    """Import the modelling and solver stack and, given a problem, build and solve it once on
+    a 2-element mesh for one iteration: a worker's first point would otherwise pay ~1 s more
+    (measured on the shuttle: first build 0.8 s instead of 0.03 s, first solve +0.4 s)."""
+    from hgvmodel import registry
+    from hgvmodel.solver import solve
+    from hgvmodel.transcription import build_model
+
+    for group in registry.GROUPS:
+        group.names()
+    if problem is None:
+        return
+    small = problem.with_changes(mesh=replace(problem.mesh, elements=2, element_boundaries=None))
+    try:
+        solve(build_model(small, None), SolverOptions(max_iterations=1))
+    except Exception:  # noqa: BLE001 -- best effort: the point's own task reports any fault
+        return
