@@ -10,7 +10,7 @@ rerun loads them instead of solving.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from hgvmodel import registry
@@ -36,6 +36,7 @@ class Base:
     solver: SolverOptions
     summary_columns: Callable[[StepOutcome], Mapping[str, object]] | None = None
     solved: bool = False  # whether any base step was solved (not loaded) in this run
+    labels: Mapping[str, str] = field(default_factory=dict)  # the base step's, every point's
 
 
 @dataclass
@@ -48,6 +49,7 @@ class BasePlan:
     points_solver: SolverOptions
     summary_columns: Callable | None
     static_problem: GlideProblem | None  # None if it depends on a solution (``derive``)
+    labels: Mapping[str, str] = field(default_factory=dict)
 
 
 def plan(sweep: Sweep) -> BasePlan:
@@ -61,8 +63,9 @@ def plan(sweep: Sweep) -> BasePlan:
     steps = _ancestors(list(study.steps), sweep.base)
     points_solver = sweep.solver or study.solver
     static = _static_problem(steps)
+    labels = dict(getattr(steps[-1], "labels", {}))
     return BasePlan(
-        steps, sweep.base.step, study.solver, points_solver, study.summary_columns, static
+        steps, sweep.base.step, study.solver, points_solver, study.summary_columns, static, labels
     )
 
 
@@ -117,7 +120,7 @@ def resolve(sweep: Sweep, plan: BasePlan, out: Path | None, *, fresh: bool, prog
     needs_solution = sweep.start == "base" or plan.static_problem is None
     if not needs_solution:
         problem = with_constraints(plan.static_problem, sweep.path_constraints)
-        return Base(problem, None, "", plan.points_solver, plan.summary_columns)
+        return Base(problem, None, "", plan.points_solver, plan.summary_columns, labels=plan.labels)
     store = StepStore(Path(out) / "base", fresh=fresh) if out is not None else None
     manager = ContinuationManager(solver=plan.solver, progress=progress, store=store)
     manager.run(list(plan.steps))
@@ -125,7 +128,9 @@ def resolve(sweep: Sweep, plan: BasePlan, out: Path | None, *, fresh: bool, prog
     problem = with_constraints(target.problem, sweep.path_constraints)
     solved = any(not outcome.resumed for outcome in manager.outcomes)
     if sweep.start == "cold":
-        return Base(problem, None, "", plan.points_solver, plan.summary_columns, solved)
+        return Base(
+            problem, None, "", plan.points_solver, plan.summary_columns, solved, plan.labels
+        )
     seed = replace(target, model=None)
     key = manager.keys[plan.target]
-    return Base(problem, seed, key, plan.points_solver, plan.summary_columns, solved)
+    return Base(problem, seed, key, plan.points_solver, plan.summary_columns, solved, plan.labels)

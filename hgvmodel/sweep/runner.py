@@ -180,7 +180,12 @@ class _Run:
                 tasks = tuple(self._point_task(p) for p in members[start:])
                 seed_key = self.keys[members[start - 1].index] if start else self.base.seed_key
                 task = ChainTask(
-                    tasks, seed_key, self.base.solver, self.sweep.retry, self.base.summary_columns
+                    tasks,
+                    seed_key,
+                    self.base.solver,
+                    self.sweep.retry,
+                    self.base.summary_columns,
+                    dict(self.base.labels),
                 )
                 self.tasks.append((task, seed))
 
@@ -218,8 +223,13 @@ class _Run:
         )
         if not self.tasks:
             return
-        shared = client.scatter(self.base.seed) if self.base.seed is not None else None
         token = uuid.uuid4().hex[:8]
+        shared = None
+        if self.base.seed is not None:
+            # a task that returns the seed (not scattered data): if the worker holding it
+            # dies, the scheduler recomputes it from the task, which it keeps
+            key = f"hgv-sweep-seed-{token}"
+            shared = client.submit(_identity, self.base.seed, key=key, pure=False)
         futures = {}
         for task, seed in self.tasks:
             argument = shared if seed is self.base.seed and seed is not None else seed
@@ -240,7 +250,7 @@ class _Run:
                 self.solve_seconds[result.name] = result.solve_seconds
                 self.failed += not result.converged
             return
-        message = describe_failure(future.exception())
+        message = describe_failure(future.exception() if future.status == "error" else None)
         names = f"{task.points[0].name}..{task.points[-1].name}"
         self.errors.append(f"chain {task.points[0].chain} ({names}): {message}")
         for point in task.points:
@@ -266,10 +276,17 @@ class _Run:
         )
 
 
-def describe_failure(error: BaseException) -> str:
-    """A task's failure as a status: its worker died (every retry), or it raised."""
+def _identity(value):
+    return value
+
+
+def describe_failure(error: BaseException | None) -> str:
+    """A task's failure as a status: its worker died (every retry), it raised, or (``None``)
+    it was cancelled."""
     from distributed import KilledWorker
 
+    if error is None:
+        return "lost: the task was cancelled before it finished"
     if isinstance(error, KilledWorker):
         return (
             "worker_died: the worker running this chain died (the scheduler retried it on "

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import pandas as pd
 
@@ -50,6 +50,7 @@ class ChainTask:
     solver: SolverOptions
     retry: RetryPolicy
     summary_columns: Callable[[StepOutcome], Mapping[str, object]] | None = None
+    labels: Mapping[str, str] = field(default_factory=dict)  # every point's (the base step's)
 
 
 @dataclass
@@ -112,7 +113,7 @@ def run_chain(task: ChainTask, seed: StepOutcome | None = None) -> list[PointRes
         started = time.perf_counter()
         if previous is not None:
             manager.models.expect(previous)  # the point takes its seed's model, no clone
-        step = Solve(name=point.name, number=point.index, problem=point.problem)
+        step = Solve(name=point.name, number=point.index, problem=point.problem, labels=task.labels)
         outcome = manager.run_step(step)
         previous = point.name
         document = None
