@@ -1,6 +1,6 @@
 """hgvmodel's benchmark: every figure of issue 5, measured in one run, against its target.
 
-    python benchmarks/run.py [--quick] [--out FILE.md] [--repeats N]
+    python benchmarks/run.py [--quick] [--out FILE.md] [--repeats N] [--items 2,7]
 
 Prints one table (figure, measured, target, PASS/MISS) and detail tables, and writes them
 as markdown to ``--out``. Timings are wall clock (``time.perf_counter``), the best of
@@ -39,6 +39,7 @@ from processes import launch  # noqa: E402
 from provenance import Provenance, command_line  # noqa: E402
 from report import Report  # noqa: E402
 from shuttle_timings import item_shuttle  # noqa: E402
+from sweep_scaling import item_sweep  # noqa: E402
 from thesis_timings import THESIS_RUNS, item_thesis  # noqa: E402
 from timing import Stopwatch  # noqa: E402
 from warm_cold import item_warm_cold  # noqa: E402
@@ -59,6 +60,10 @@ def parser() -> argparse.ArgumentParser:
         type=int,
         help="runs of each short measurement (best kept); default 3, 1 with --quick",
     )
+    parser.add_argument(
+        "--items",
+        help="run only these items, e.g. '7' or '2,7' (default: all of the chosen run)",
+    )
     parser.add_argument("--child", help=argparse.SUPPRESS)
     parser.add_argument("--launch", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("command", nargs="*", help=argparse.SUPPRESS)
@@ -77,8 +82,9 @@ def load_the_stack() -> None:
     require_stack()
 
 
-def items(quick: bool, repeats: int, report: Report, tmp: Path) -> list[Item]:
-    """The items in the order they run: (number, title, measurement)."""
+def items(quick: bool, repeats: int, report: Report, tmp: Path, rounds: int = 1) -> list[Item]:
+    """The items in the order they run: (number, title, measurement); ``rounds``: runs of
+    each worker count in the sweep item (each takes about a minute)."""
     state: dict = {}  # what one item hands to a later one
     meshes = (25, 50, 100) if quick else (25, 50, 100, 200)
     short = [
@@ -94,6 +100,7 @@ def items(quick: bool, repeats: int, report: Report, tmp: Path) -> list[Item]:
         + [
             ("5", "warm vs cold", lambda: item_warm_cold(report)),
             ("6", "memory at 200 elements", lambda: item_memory(report, tmp)),
+            ("7", "sweep on 1 and 2 Dask workers", lambda: item_sweep(report, rounds, tmp)),
         ]
     )
 
@@ -127,7 +134,11 @@ def main(argv: list[str] | None = None) -> int:
     report = Report()
     provenance = Provenance(command_line(arguments.quick, arguments.repeats, arguments.out))
     with tempfile.TemporaryDirectory(prefix="hgv-bench-") as folder:
-        run_items(report, items(arguments.quick, repeats, report, Path(folder)))
+        planned = items(arguments.quick, repeats, report, Path(folder), arguments.repeats or 1)
+        if arguments.items:
+            chosen = {part.strip() for part in arguments.items.split(",")}
+            planned = [item for item in planned if item[0] in chosen]
+        run_items(report, planned)
         if arguments.quick:
             report.add(
                 "1,5,6",

@@ -52,6 +52,8 @@ class SweepResult:
     task_seconds: dict[str, float] = field(default_factory=dict)
     #: point -> the step's own wall time (model and IPOPT), solved points
     solve_seconds: dict[str, float] = field(default_factory=dict)
+    #: point -> CPU time of its worker process while in the task, solved points
+    task_cpu_seconds: dict[str, float] = field(default_factory=dict)
 
     @property
     def succeeded(self) -> bool:
@@ -120,6 +122,7 @@ def run_sweep(
         timings=timings,
         task_seconds=run.task_seconds,
         solve_seconds=run.solve_seconds,
+        task_cpu_seconds=run.task_cpu_seconds,
     )
     timings["total_s"] = time.perf_counter() - started
     if out is not None:
@@ -151,6 +154,7 @@ class _Run:
         self.tasks: list[tuple[ChainTask, object]] = []
         self.task_seconds: dict[str, float] = {}
         self.solve_seconds: dict[str, float] = {}
+        self.task_cpu_seconds: dict[str, float] = {}
         self.reused = 0
         self.failed = 0
         self._last_line = 0.0
@@ -248,6 +252,7 @@ class _Run:
                 self.rows[result.index] = result.row
                 self.task_seconds[result.name] = result.task_seconds
                 self.solve_seconds[result.name] = result.solve_seconds
+                self.task_cpu_seconds[result.name] = result.task_cpu_seconds
                 self.failed += not result.converged
             return
         message = describe_failure(future.exception() if future.status == "error" else None)

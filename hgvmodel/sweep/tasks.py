@@ -65,6 +65,7 @@ class PointResult:
     document: str | None  # the stored step (None for a point skipped after a failure)
     task_seconds: float  # in the worker: model, solve, re-propagation, tables
     solve_seconds: float  # the step's own wall time (model and IPOPT)
+    task_cpu_seconds: float = 0.0  # CPU time of the worker process over task_seconds
 
     @property
     def converged(self) -> bool:
@@ -110,7 +111,7 @@ def run_chain(task: ChainTask, seed: StepOutcome | None = None) -> list[PointRes
         previous = seed.name
     results = []
     for point in task.points:
-        started = time.perf_counter()
+        started, cpu = time.perf_counter(), time.process_time()
         if previous is not None:
             manager.models.expect(previous)  # the point takes its seed's model, no clone
         step = Solve(name=point.name, number=point.index, problem=point.problem, labels=task.labels)
@@ -136,6 +137,7 @@ def run_chain(task: ChainTask, seed: StepOutcome | None = None) -> list[PointRes
                 document=document,
                 task_seconds=time.perf_counter() - started,
                 solve_seconds=outcome.wall_time_s,
+                task_cpu_seconds=time.process_time() - cpu,
             )
         )
     return results
