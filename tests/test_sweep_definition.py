@@ -4,6 +4,7 @@ TOML file and its bad input (each an InputError naming the field, before anythin
 from __future__ import annotations
 
 import pickle
+from dataclasses import replace
 from pathlib import Path
 
 import cloudpickle
@@ -198,3 +199,23 @@ def test_tasks_carry_no_pyomo_objects(problem):
     data = cloudpickle.dumps(task)
     assert b"pyomo" not in data
     assert pickle.loads(data).points[1].problem == points[1].problem
+
+
+def test_solver_fields_change_the_study_s_settings():
+    data = {
+        "base": {"study": "thesis", "step": "step3 HARV max Euclidean range"},
+        "parameter": [{"path": "vehicle.mass_kg", "values": [150.0]}],
+        "solver": {"max_iterations": 500},
+    }
+    from hgvmodel_studies import thesis
+
+    study = thesis.study()
+    planned = plan(parse_sweep(data))
+    assert planned.points_solver == replace(study.solver, max_iterations=500)
+    assert planned.points_solver.mu_init == study.solver.mu_init != SolverOptions().mu_init
+    assert [step.name for step in planned.steps] == [step.name for step in study.steps[:4]]
+    assert planned.static_problem.vehicle.name == "HARV"
+    with pytest.raises(InputError, match=r"solver.max_iterations = -1 is outside"):
+        parse_sweep({**data, "solver": {"max_iterations": -1}})
+    with pytest.raises(InputError, match="base.step 'step9' is not a step of study 'thesis'"):
+        plan(parse_sweep({**data, "base": {"study": "thesis", "step": "step9"}}))

@@ -56,17 +56,30 @@ def plan(sweep: Sweep) -> BasePlan:
     """The base's steps (without running them); bad study names and steps are
     :class:`InputError`."""
     if isinstance(sweep.base, GlideProblem):
-        solver = sweep.solver or SolverOptions()
+        solver = _points_solver(sweep.solver, SolverOptions())
         step = Solve(name=BASE_STEP, problem=sweep.base)
         return BasePlan([step], BASE_STEP, solver, solver, None, sweep.base)
     study = _study(sweep.base)
     steps = _ancestors(list(study.steps), sweep.base)
-    points_solver = sweep.solver or study.solver
+    points_solver = _points_solver(sweep.solver, study.solver)
     static = _static_problem(steps)
     labels = dict(getattr(steps[-1], "labels", {}))
     return BasePlan(
         steps, sweep.base.step, study.solver, points_solver, study.summary_columns, static, labels
     )
+
+
+def _points_solver(given, default: SolverOptions) -> SolverOptions:
+    """``given`` settings (a ``SolverOptions``), or ``default`` with the ``given`` fields
+    (a mapping) replaced, or ``default``."""
+    if given is None:
+        return default
+    if isinstance(given, SolverOptions):
+        return given
+    try:
+        return replace(default, **dict(given))
+    except TypeError as error:
+        raise InputError(f"solver: {error}") from None
 
 
 def _study(base: StudyStep):

@@ -143,8 +143,9 @@ class Sweep:
         base solution; ``"cold"``: by the problem's default guess (nothing solved first).
     path_constraints : tuple
         Path constraints added to the base problem (e.g. a heat-rate limit to vary).
-    solver : SolverOptions, optional
-        IPOPT settings of the points (default: the study's, or IPOPT's defaults).
+    solver : SolverOptions or mapping, optional
+        IPOPT settings of the points, or a mapping of ``SolverOptions`` fields replaced in
+        the default (the study's settings; for a problem base, ``SolverOptions()``).
     retry : RetryPolicy
     name : str
     """
@@ -156,7 +157,7 @@ class Sweep:
     chain: Chain | None = None
     start: str = "base"
     path_constraints: tuple = ()
-    solver: SolverOptions | None = None
+    solver: SolverOptions | Mapping[str, object] | None = None
     retry: RetryPolicy = field(default_factory=RetryPolicy)
     name: str = "sweep"
 

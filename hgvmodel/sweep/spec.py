@@ -168,6 +168,9 @@ def _parameter(position: int, value) -> Parameter | RandomParameter:
     return RandomParameter(path=path, **spec)
 
 
-def _solver(value) -> SolverOptions:
+def _solver(value) -> dict:
+    """The ``SolverOptions`` fields to change from the default (the study's settings)."""
     allowed = tuple(item.name for item in fields(SolverOptions))
-    return SolverOptions(**_table("[solver]", value, allowed))
+    table = dict(_table("[solver]", value, allowed))
+    SolverOptions(**table)  # each value checked now
+    return table
