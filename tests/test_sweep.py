@@ -44,7 +44,7 @@ def client():
             n_workers=2,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address="127.0.0.1:0",
             silence_logs=logging.ERROR,
         ) as cluster,
         Client(cluster) as client,
@@ -195,7 +195,7 @@ def _run_while_killing(tmp_path, allowed_failures: int):
         chain=Chain(along=LIMIT), path_constraints=(HEAT_LIMIT,),
     )  # fmt: skip
     with (
-        LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None,
+        LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address="127.0.0.1:0",
                      silence_logs=logging.CRITICAL,
                      scheduler_kwargs={"allowed_failures": allowed_failures}) as cluster,
         Client(cluster) as client,
@@ -247,3 +247,14 @@ def test_bad_cluster_arguments_in_the_api(tmp_path):
     with pytest.raises(InputError, match="--workers = 0"):
         run_sweep(sweep, tmp_path / "x", workers=0, progress=None)
     assert not (tmp_path / "x").exists()
+
+
+def test_a_worker_with_other_store_keys_refuses_to_store_its_points():
+    from hgvmodel.continuation import RetryPolicy
+    from hgvmodel.sweep.runner import describe_failure
+    from hgvmodel.sweep.tasks import ChainTask, KeyMismatchError, PointTask, run_chain
+
+    point = PointTask(0, "p00000", {}, shuttle.problem("unconstrained", 8), "not-the-key", 0, 0)
+    with pytest.raises(KeyMismatchError, match="same hgvmodel version") as caught:
+        run_chain(ChainTask((point,), "", SolverOptions(), RetryPolicy()))
+    assert describe_failure(caught.value).startswith("error: KeyMismatchError: sweep point")

@@ -81,7 +81,7 @@ def _local(count: int):
         n_workers=count,
         threads_per_worker=1,
         processes=True,
-        dashboard_address=None,
+        dashboard_address="127.0.0.1:0",  # its HTTP server on a free local port, not 8787
         silence_logs=logging.ERROR,
     )
     try:

@@ -20,6 +20,7 @@ and resumes a chain from its last stored point.
 from __future__ import annotations
 
 import time
+import traceback
 import uuid
 from collections.abc import Callable
 from contextlib import ExitStack
@@ -151,6 +152,7 @@ class _Run:
         self.keys = point_keys(points, base)
         self.rows: dict[int, dict] = {}
         self.errors: list[str] = []
+        self.tracebacks: list[str] = []
         self.tasks: list[tuple[ChainTask, object]] = []
         self.task_seconds: dict[str, float] = {}
         self.solve_seconds: dict[str, float] = {}
@@ -255,9 +257,12 @@ class _Run:
                 self.task_cpu_seconds[result.name] = result.task_cpu_seconds
                 self.failed += not result.converged
             return
-        message = describe_failure(future.exception() if future.status == "error" else None)
+        error = future.exception() if future.status == "error" else None
+        message = describe_failure(error)
         names = f"{task.points[0].name}..{task.points[-1].name}"
         self.errors.append(f"chain {task.points[0].chain} ({names}): {message}")
+        if error is not None:  # the worker's traceback, for sweep.json
+            self.tracebacks.append("".join(traceback.format_exception(error)))
         for point in task.points:
             self.rows[point.index] = {
                 **lead_columns(point),
@@ -334,6 +339,7 @@ def _manifest(result: SweepResult, run: _Run, cluster: dict) -> dict:
         "reused": result.reused,
         "failed": result.failed,
         "errors": result.errors,
+        "tracebacks": run.tracebacks,
         "cluster": cluster,
         "solver_options": run.base.solver.ipopt_options(warm=False),
         "timings_s": result.timings,
