@@ -10,8 +10,9 @@ from contextlib import contextmanager
 from hgvmodel.errors import InputError
 from hgvmodel.validation import require_int
 
-#: How long to wait for a scheduler (and for it to have a worker) before giving up [s].
-CONNECT_TIMEOUT_S = 5.0
+#: How long to wait for a scheduler to answer before giving up [s]: with the imports and the
+#: sweep's validation before it, ``hgv sweep`` reports an unreachable one within ~7 s.
+CONNECT_TIMEOUT_S = 3.0
 MAX_LOCAL_WORKERS = 256
 
 
@@ -35,8 +36,9 @@ def check_cluster_arguments(scheduler, workers: int | None) -> None:
 def dask_client(scheduler=None, workers: int | None = None):
     """A ``distributed.Client``: on ``scheduler`` (an address, or a ``Client`` that stays
     open), else on a new ``LocalCluster`` of ``workers`` processes (default: one per core)
-    with one thread each, closed on exit. An unreachable scheduler, or one without workers,
-    is an :class:`~hgvmodel.errors.InputError` after :data:`CONNECT_TIMEOUT_S`."""
+    with one thread each, closed on exit. An unreachable scheduler is an
+    :class:`~hgvmodel.errors.InputError` after :data:`CONNECT_TIMEOUT_S`; one without workers
+    is not (an adaptive cluster adds them when tasks arrive): its tasks wait."""
     from distributed import Client
 
     if isinstance(scheduler, Client):
@@ -57,21 +59,14 @@ def _connect(address: str):
     from distributed import Client
 
     try:
-        client = Client(address, timeout=CONNECT_TIMEOUT_S)
-    except (OSError, TimeoutError, ValueError, TypeError) as error:
+        return Client(address, timeout=CONNECT_TIMEOUT_S)
+    except Exception as error:  # noqa: BLE001 -- whatever answers there is not a scheduler
+        # (seen: a refused port times out; a non-Dask service answering with garbage makes
+        # distributed try to allocate exabytes, a MemoryError)
         raise InputError(
             f"--scheduler {address!r}: no Dask scheduler answered within "
             f"{CONNECT_TIMEOUT_S:g} s ({type(error).__name__}: {error})"
         ) from None
-    try:
-        client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
-    except (OSError, TimeoutError) as error:
-        client.close()
-        raise InputError(
-            f"--scheduler {address!r}: the scheduler has no worker after "
-            f"{CONNECT_TIMEOUT_S:g} s ({type(error).__name__})"
-        ) from None
-    return client
 
 
 def _local(count: int):

@@ -223,9 +223,12 @@ class _Run:
 
         points = len(self.points)
         chains = len({p.chain for p in self.points})
+        workers = len(client.scheduler_info().get("workers", {})) if self.tasks else 0
         self.say(
             f"sweep '{self.sweep.name}': {points} points in {chains} chains, "
             f"{self.reused} stored points reused, {len(self.tasks)} tasks to run"
+            + (f" on {workers} workers" if self.tasks else "")
+            + (" (none yet: the tasks wait for workers)" if self.tasks and not workers else "")
         )
         if not self.tasks:
             return
