@@ -118,6 +118,14 @@ def item_sweep(report: Report, repeats: int, tmp) -> None:
         f"{one['task_cpu_sum_s'] / one['task_sum_s']:.0%}, "
         f"{two['task_cpu_sum_s'] / two['task_sum_s']:.0%}",
     )
+    share_one = one["task_cpu_sum_s"] / one["task_sum_s"]
+    share_two = two["task_cpu_sum_s"] / two["task_sum_s"]
+    report.add(
+        "7",
+        "speed-up estimated for cores the sweep has to itself: the walls scaled by the CPU "
+        "share its tasks got (an estimate, not a measurement)",
+        f"{one['total_s'] * share_one / (two['total_s'] * share_two):.2f}×",
+    )
     report.detail(
         "Item 7: sweep runs (wall and client CPU [s]; task sum = time inside the tasks)",
         [
