@@ -219,3 +219,10 @@ def test_solver_fields_change_the_study_s_settings():
         parse_sweep({**data, "solver": {"max_iterations": -1}})
     with pytest.raises(InputError, match="base.step 'step9' is not a step of study 'thesis'"):
         plan(parse_sweep({**data, "base": {"study": "thesis", "step": "step9"}}))
+    step0 = "step0 propagate CAV, bank 0"
+    with pytest.raises(InputError, match="is a propagation, not a solve step"):
+        plan(parse_sweep({**data, "base": {"study": "thesis", "step": step0}}))
+    with pytest.raises(InputError, match=r"study 'shuttle' does not take options \['mesh'\]"):
+        plan(
+            parse_sweep({**data, "base": {"study": "shuttle", "step": "x", "options": {"mesh": 1}}})
+        )

@@ -61,6 +61,11 @@ def plan(sweep: Sweep) -> BasePlan:
         return BasePlan([step], BASE_STEP, solver, solver, None, sweep.base)
     study = _study(sweep.base)
     steps = _ancestors(list(study.steps), sweep.base)
+    if not isinstance(steps[-1], Solve):
+        raise InputError(
+            f"base.step {sweep.base.step!r} of study '{sweep.base.study}' is a propagation, "
+            "not a solve step: it has no problem to vary"
+        )
     points_solver = _points_solver(sweep.solver, study.solver)
     static = _static_problem(steps)
     labels = dict(getattr(steps[-1], "labels", {}))
