@@ -327,7 +327,8 @@ def _manifest(result: SweepResult, run: _Run, cluster: dict) -> dict:
     sweep = result.sweep
     return {
         "sweep": sweep.name,
-        "base": repr(sweep.base) if not hasattr(sweep.base, "vehicle") else "GlideProblem",
+        "base": repr(sweep.base),
+        "base_path_constraints": repr(sweep.path_constraints),
         "parameters": [
             {"path": p.path, "values": list(getattr(p, "values", ())) or repr(p)}
             for p in sweep.parameters
