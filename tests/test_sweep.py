@@ -80,6 +80,9 @@ def test_a_point_equals_the_problem_solved_directly(client, tmp_path):
     # trajectories are stored per point, in display units
     frame = pd.read_parquet(tmp_path / "out" / "points" / "p00001" / "trajectory.parquet")
     assert frame["latitude_deg"].iloc[-1] == pytest.approx(result.table["final_latitude_deg"][1])
+    pd.testing.assert_frame_equal(result.trajectory("p00001"), frame)
+    in_memory = run_sweep(sweep, None, scheduler=client, progress=None)  # no files
+    pd.testing.assert_frame_equal(in_memory.trajectory("p00001"), frame)
     on_disk = pd.read_parquet(tmp_path / "out" / "sweep.parquet")
     pd.testing.assert_frame_equal(on_disk, result.table, check_dtype=False)
     assert len(pd.read_csv(tmp_path / "out" / "sweep.csv")) == 2

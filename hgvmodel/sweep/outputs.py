@@ -10,7 +10,6 @@ Then ``OUT/sweep.parquet`` and ``OUT/sweep.csv`` (one row per point) and ``OUT/s
 
 from __future__ import annotations
 
-import io
 import json
 import math
 import platform
@@ -24,7 +23,7 @@ import pandas as pd
 from hgvmodel.continuation.store import StepStore
 from hgvmodel.storage import atomic_write_bytes, atomic_write_csv, atomic_write_json
 from hgvmodel.storage import atomic_write_text as write_text
-from hgvmodel.sweep.tasks import PointResult
+from hgvmodel.sweep.tasks import PointResult, parquet_bytes, read_parquet_bytes
 
 ROW_FILE = "row.json"
 TRAJECTORY_FILE = "trajectory.parquet"
@@ -37,12 +36,6 @@ def _plain(value):
     return str(value)
 
 
-def parquet_bytes(frame: pd.DataFrame) -> bytes:
-    buffer = io.BytesIO()
-    frame.to_parquet(buffer, engine="pyarrow", index=False)
-    return buffer.getvalue()
-
-
 class PointStore(StepStore):
     """The stored points of a sweep, one folder per point name under ``folder``."""
 
@@ -53,7 +46,7 @@ class PointStore(StepStore):
         """Trajectory, stored step, then (vouching for both) the row."""
         folder = self.step_folder(result.index, result.name)
         if result.trajectory is not None:
-            atomic_write_bytes(folder / TRAJECTORY_FILE, parquet_bytes(result.trajectory))
+            atomic_write_bytes(folder / TRAJECTORY_FILE, result.trajectory)
         if result.document is None:
             return  # skipped (its seed failed): nothing to reuse
         self.save_document(result.index, result.name, result.document)
@@ -76,6 +69,11 @@ class PointStore(StepStore):
             return None
         row["resumed"] = True
         return row
+
+    def trajectory(self, name: str) -> pd.DataFrame | None:
+        """Point ``name``'s stored trajectory table, if any."""
+        path = self.folder / name / TRAJECTORY_FILE
+        return read_parquet_bytes(path.read_bytes()) if path.exists() else None
 
     def forget(self, name: str) -> None:
         """Drop a point's row (its solution could not be used: the point is recomputed)."""

@@ -35,7 +35,14 @@ from hgvmodel.sweep.base import Base, plan, resolve
 from hgvmodel.sweep.cluster import check_cluster_arguments, dask_client
 from hgvmodel.sweep.definition import Point, Sweep, expand, with_constraints
 from hgvmodel.sweep.outputs import PointStore, table, write_manifest, write_table
-from hgvmodel.sweep.tasks import ChainTask, PointTask, lead_columns, run_chain, warm_up
+from hgvmodel.sweep.tasks import (
+    ChainTask,
+    PointTask,
+    lead_columns,
+    read_parquet_bytes,
+    run_chain,
+    warm_up,
+)
 
 
 @dataclass
@@ -55,10 +62,21 @@ class SweepResult:
     solve_seconds: dict[str, float] = field(default_factory=dict)
     #: point -> CPU time of its worker process while in the task, solved points
     task_cpu_seconds: dict[str, float] = field(default_factory=dict)
+    out: Path | None = None
+    #: without ``out``: point -> its trajectory table (Parquet bytes), solved points
+    _trajectories: dict[str, bytes] = field(default_factory=dict, repr=False)
 
     @property
     def succeeded(self) -> bool:
         return not self.failed and not self.errors
+
+    def trajectory(self, point: str) -> pd.DataFrame | None:
+        """The trajectory table of ``point`` (e.g. ``"p00003"``; display units, as a study's
+        ``trajectory.csv``): read from ``OUT/points``, or kept in memory without ``out``."""
+        if self.out is not None:
+            return PointStore(Path(self.out) / "points").trajectory(point)
+        data = self._trajectories.get(point)
+        return None if data is None else read_parquet_bytes(data)
 
 
 def run_sweep(
@@ -124,6 +142,8 @@ def run_sweep(
         task_seconds=run.task_seconds,
         solve_seconds=run.solve_seconds,
         task_cpu_seconds=run.task_cpu_seconds,
+        out=Path(out) if out is not None else None,
+        _trajectories=run.trajectories,
     )
     timings["total_s"] = time.perf_counter() - started
     if out is not None:
@@ -157,6 +177,7 @@ class _Run:
         self.task_seconds: dict[str, float] = {}
         self.solve_seconds: dict[str, float] = {}
         self.task_cpu_seconds: dict[str, float] = {}
+        self.trajectories: dict[str, bytes] = {}  # kept only without a store
         self.reused = 0
         self.failed = 0
         self._last_line = 0.0
@@ -254,6 +275,8 @@ class _Run:
             for result in future.result():
                 if self.store is not None:
                     self.store.save_point(result)
+                elif result.trajectory is not None:
+                    self.trajectories[result.name] = result.trajectory
                 self.rows[result.index] = result.row
                 self.task_seconds[result.name] = result.task_seconds
                 self.solve_seconds[result.name] = result.solve_seconds

@@ -6,12 +6,14 @@ model: trajectory and multipliers) and the IPOPT settings. :func:`run_chain` bui
 model inside the worker -- each point seeded by the one before it, on its model (a point
 that changes only bounds or limits is solved on its predecessor's NLP) -- and returns, per
 point, a :class:`PointResult`: the summary row (the columns of a study's ``summary.csv``),
-the trajectory table and the stored-step document, all plain data. No Pyomo object crosses
+the trajectory table (as Parquet bytes, encoded here rather than in the client) and the
+stored-step document, all plain data. No Pyomo object crosses
 a process boundary.
 """
 
 from __future__ import annotations
 
+import io
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
@@ -61,7 +63,7 @@ class PointResult:
     name: str
     key: str
     row: dict
-    trajectory: pd.DataFrame | None
+    trajectory: bytes | None  # the trajectory table as a Parquet file (made in the worker)
     document: str | None  # the stored step (None for a point skipped after a failure)
     task_seconds: float  # in the worker: model, solve, re-propagation, tables
     solve_seconds: float  # the step's own wall time (model and IPOPT)
@@ -70,6 +72,17 @@ class PointResult:
     @property
     def converged(self) -> bool:
         return bool(self.row.get("converged", False))
+
+
+def parquet_bytes(frame: pd.DataFrame) -> bytes:
+    """``frame`` as the bytes of a Parquet file (pyarrow)."""
+    buffer = io.BytesIO()
+    frame.to_parquet(buffer, engine="pyarrow", index=False)
+    return buffer.getvalue()
+
+
+def read_parquet_bytes(data: bytes) -> pd.DataFrame:
+    return pd.read_parquet(io.BytesIO(data), engine="pyarrow")
 
 
 class KeyMismatchError(RuntimeError):
@@ -133,7 +146,7 @@ def run_chain(task: ChainTask, seed: StepOutcome | None = None) -> list[PointRes
                 name=point.name,
                 key=point.key,
                 row=row,
-                trajectory=frame,
+                trajectory=None if frame is None else parquet_bytes(frame),
                 document=document,
                 task_seconds=time.perf_counter() - started,
                 solve_seconds=outcome.wall_time_s,
