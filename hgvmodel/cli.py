@@ -169,16 +169,20 @@ def parser() -> argparse.ArgumentParser:
     sweep = commands.add_parser(
         "sweep", help="run a sweep file (TOML) as Dask tasks: one row per point in OUT/sweep.*"
     )
-    sweep.add_argument("spec", help="sweep file (TOML; format in README, 'Sweeps')")
+    sweep.add_argument(
+        "spec", metavar="SPEC.toml", help="sweep file (TOML; format in README, 'Sweeps on Dask')"
+    )
     sweep.add_argument("--out", required=True, help="output folder")
     sweep.add_argument(
         "--scheduler",
+        metavar="ADDRESS",
         help="address of a running Dask scheduler (e.g. tcp://host:8786); default: a local "
         "cluster started and closed by hgv",
     )
     sweep.add_argument(
         "--workers",
         type=int,
+        metavar="N",
         help="worker processes of the local cluster (default: one per core; not with --scheduler)",
     )
     sweep.add_argument(
