@@ -184,3 +184,17 @@ def test_files_on_disk(thesis):
     assert manifest["succeeded"] is True
     assert [step["status"] for step in manifest["steps"]][1:] == ["optimal"] * 3
     assert "pyomo" in manifest["versions"]
+
+
+def test_a_partial_rerun_merges_into_the_summary(thesis):
+    """``--steps 0-1`` after a run of Steps 0-3 replaces rows 0-1 (loaded from the store:
+    the same numbers) and keeps rows 2-3: the summary is not truncated."""
+    import pandas as pd
+
+    _, out = thesis
+    before = pd.read_csv(out / "summary.csv")
+    run_study(registry.studies.get("thesis")(), out, steps="0-1", figures=False, progress=None)
+    after = pd.read_csv(out / "summary.csv")
+    assert list(after["name"]) == list(before["name"]) and len(after) == 4
+    numeric = ["flight_time_s", "euclidean_range_km", "iterations"]
+    pd.testing.assert_frame_equal(after[numeric], before[numeric])

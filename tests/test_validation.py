@@ -232,3 +232,13 @@ def test_valid_edge_values_are_accepted():
     HeatRateLimit(model="chapman", maximum=10.0, minimum=10.0)
     HeatRateLimit(model="chapman", maximum=1.0, minimum=0.0)
     problem(initial=BoundaryConditions(altitude=66.0e3, heading=0.0, latitude=-math.pi / 2))
+
+
+@pytest.mark.parametrize("label", ["model", "status", "peak_heat_rate_kW_m2", "verify_x", ""])
+def test_a_label_named_like_a_summary_column_is_rejected(label):
+    from hgvmodel.continuation import Solve
+    from hgvmodel.errors import InputError
+
+    with pytest.raises(InputError, match="label"):
+        Solve(name="s", changes={"objective": "crossrange"}, labels={label: "x"})
+    Solve(name="s", changes={"objective": "crossrange"}, labels={"series": "x"})  # allowed

@@ -16,7 +16,7 @@ import pandas as pd
 
 from hgvmodel import errors, registry
 from hgvmodel.analysis.rate_limits import rate_report
-from hgvmodel.errors import AerodynamicsDomainWarning
+from hgvmodel.errors import AerodynamicsDomainWarning, InputError
 from hgvmodel.phases import is_multi_phase
 from hgvmodel.physics.aerodynamics import AerodynamicModel
 from hgvmodel.physics.dynamics import (
@@ -188,9 +188,12 @@ def summary_row(outcome, frame: pd.DataFrame | None = None, verification=None) -
         "resumed": outcome.resumed,
         "mesh": mesh_label(problem),
         "mesh_refinement": outcome.refinement_status or "-",
-        **dict(outcome.labels),
         **constraint_fields(problem),
     }
+    clash = sorted(set(outcome.labels) & set(row))
+    if clash:
+        raise InputError(f"step '{outcome.name}': labels {clash} would replace summary columns")
+    row.update(outcome.labels)
     trajectory = outcome.trajectory
     if trajectory is None:
         return row

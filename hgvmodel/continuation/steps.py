@@ -85,6 +85,34 @@ class MeshRefinement:
         require_int("refine.max_elements", self.max_elements, 1, 5000)
 
 
+#: Summary columns (:func:`hgvmodel.analysis.results.summary_row`) a step's labels may not
+#: name, and the prefixes of the computed ones: a label would silently replace their values.
+RESERVED_LABELS = frozenset(
+    {
+        "step", "index", "name", "vehicle", "objective", "status", "iterations",
+        "wall_time_s", "model", "attempts", "resumed", "mesh", "mesh_refinement",
+        "heating_model", "heat_limit_kW_m2", "flight_time_s", "euclidean_range_km",
+        "longitudinal_range_deg", "objective_value", "phase",
+    }
+)  # fmt: skip
+RESERVED_LABEL_PREFIXES = ("peak_", "heat_load_", "verify_", "initial_", "final_")
+
+
+def check_labels(step_name: str, labels: Mapping[str, str]) -> None:
+    """An :class:`InputError` naming the label if one would replace a summary column."""
+    for key in labels:
+        if not isinstance(key, str) or not key:
+            raise InputError(
+                f"step '{step_name}': label names must be non-empty strings, got {key!r}"
+            )
+        if key in RESERVED_LABELS or key.startswith(RESERVED_LABEL_PREFIXES):
+            raise InputError(
+                f"step '{step_name}': label '{key}' would replace the summary column of that "
+                f"name; labels may not be {sorted(RESERVED_LABELS)} or start with "
+                f"{list(RESERVED_LABEL_PREFIXES)}"
+            )
+
+
 @dataclass(frozen=True, kw_only=True)
 class Solve:
     """Solve an optimal-control problem seeded by the previous step.
@@ -118,6 +146,7 @@ class Solve:
         )
         if given > 1:
             raise InputError(f"step '{self.name}': give only one of problem, changes, derive")
+        check_labels(self.name, self.labels)
         allowed = {item.name for item in fields(GlideProblem)}
         unknown = sorted(set(self.changes) - allowed)
         if unknown:

@@ -153,3 +153,20 @@ def manifest(result: StudyResult, steps: str | None, figures: bool) -> dict:
         "timings_s": result.timings,
         "succeeded": result.succeeded,
     }
+
+
+def merged_summary(path: Path, summary: pd.DataFrame, positions: dict[str, int]) -> pd.DataFrame:
+    """``summary`` (a partial run's, e.g. ``--steps 0-1``) merged into the summary stored at
+    ``path``: its rows replace the stored rows of the same steps, the other stored rows of
+    the study's steps are kept, in the study's order. A missing or unreadable stored summary
+    leaves ``summary`` as it is."""
+    try:
+        stored = pd.read_csv(path)
+    except (OSError, ValueError):
+        return summary
+    if "name" not in stored or "name" not in summary:
+        return summary
+    kept = stored[~stored["name"].isin(summary["name"]) & stored["name"].isin(positions)]
+    merged = pd.concat([kept, summary], ignore_index=True)
+    order = merged["name"].map(positions).to_numpy().argsort(kind="stable")
+    return merged.iloc[order].reset_index(drop=True)

@@ -31,6 +31,7 @@ from hgvmodel.study.definition import Study, StudyResult, select_steps
 from hgvmodel.study.outputs import (
     load_analyses,
     manifest,
+    merged_summary,
     store_analyses,
     write_products,
     write_steps,
@@ -69,7 +70,10 @@ def run_study(
     result.timings.update(solve_s=solved - started, post_processing_s=time.perf_counter() - solved)
     if out is not None:
         write_steps(result, store)
-        atomic_write_csv(out / "summary.csv", result.summary)
+        summary = result.summary
+        if steps is not None:  # a partial run: the other steps' rows stay
+            summary = merged_summary(out / "summary.csv", summary, positions)
+        atomic_write_csv(out / "summary.csv", summary)
         atomic_write_json(out / "manifest.json", manifest(result, steps, figures))
     if steps is None and study.analyses:  # analyses need the whole study
         analysed = time.perf_counter()
