@@ -170,7 +170,9 @@ def parser() -> argparse.ArgumentParser:
         "--fresh", action="store_true", help="recompute every step (default: resume from OUT/steps)"
     )
     study.add_argument(
-        "--max-solve-seconds", type=float, help="wall-time limit of each IPOPT solve [s]"
+        "--max-solve-seconds",
+        type=float,
+        help="wall-clock budget of each step, its retries included [s]",
     )
     study.add_argument(
         "--case", help="study-specific case, e.g. shuttle: unconstrained|heat-limited"

@@ -273,3 +273,19 @@ def test_max_solve_seconds_caps_steps_with_their_own_solver():
     result = run_study(study, None, figures=False, progress=None, max_solve_seconds=1e-3)
     (outcome,) = result.outcomes
     assert outcome.attempts[0]["status"] == "time_limit"
+
+
+def test_max_solve_seconds_is_a_budget_for_the_step_and_its_retries(tmp_path):
+    """With a 1 ms budget the first attempt stops at IPOPT's time limit and no retry starts
+    (before: an uncapped alternative-settings retry ran on to 'optimal'); the manifest
+    records the budget."""
+    study = Study(
+        name="budget",
+        description="one step",
+        steps=(Solve(name="only", problem=UNCONSTRAINED),),
+    )
+    result = run_study(study, tmp_path, figures=False, progress=None, max_solve_seconds=1e-3)
+    (outcome,) = result.outcomes
+    assert not outcome.converged
+    assert [attempt["status"] for attempt in outcome.attempts] == ["time_limit"]
+    assert json.loads((tmp_path / "manifest.json").read_text())["max_solve_seconds"] == 1e-3

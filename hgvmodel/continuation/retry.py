@@ -3,6 +3,7 @@ tries it (:func:`solve_with_retries`)."""
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
@@ -49,7 +50,10 @@ def solve_with_retries(
     say: Callable[[str], None] = lambda message: None,
 ) -> Attempt:
     """Solve ``problem`` from ``seed``, retrying per ``policy``; the last attempt's
-    ``(model, result, origin)`` (a converged one if any converged)."""
+    ``(model, result, origin)`` (a converged one if any converged). ``options.
+    max_wall_time_s`` is the step's wall-clock budget, its retries included: each attempt
+    (alternative settings too) gets what is left, and none starts once it is spent."""
+    attempt = _within_budget(attempt, options.max_wall_time_s)
     outcome = attempt(problem, seed, options, "as given", take_seed_model=take_seed_model)
     if not outcome[1].converged and seed is not None and seed.problem is not None:
         outcome = _bisect(attempt, problem, seed, options, outcome, policy.bisections, say)
@@ -65,6 +69,25 @@ def solve_with_retries(
         if outcome[1].converged:
             break
     return outcome
+
+
+def _within_budget(attempt: AttemptFunction, budget_s: float | None) -> AttemptFunction:
+    """``attempt`` with every solve capped at what is left of ``budget_s`` [s] (from now);
+    once it is spent, a further attempt returns the last one's outcome without solving."""
+    if budget_s is None:
+        return attempt
+    deadline = time.perf_counter() + budget_s
+    last: list[Attempt] = []
+
+    def budgeted(problem, seed, options, description, **keywords) -> Attempt:
+        remaining = deadline - time.perf_counter()
+        if last and remaining <= 0.0:
+            return last[-1]
+        capped = replace(options, max_wall_time_s=max(remaining, 1e-3))
+        last.append(attempt(problem, seed, capped, description, **keywords))
+        return last[-1]
+
+    return budgeted
 
 
 def _bisect(attempt, problem, seed, options, failed: Attempt, depth: int, say) -> Attempt:

@@ -19,7 +19,8 @@ class SolverOptions:
     max_iterations : int
         IPOPT ``max_iter``.
     max_wall_time_s : float or None
-        IPOPT ``max_wall_time`` per solve.
+        IPOPT ``max_wall_time``; in a continuation step, the step's budget with its retries
+        included (each attempt gets what is left of it).
     warm_start : bool
         Use the previous solution's multipliers (when given) with IPOPT's warm-start options.
     print_level : int

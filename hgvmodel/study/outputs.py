@@ -124,13 +124,16 @@ def _versions() -> dict[str, str]:
     return versions
 
 
-def manifest(result: StudyResult, steps: str | None, figures: bool) -> dict:
+def manifest(
+    result: StudyResult, steps: str | None, figures: bool, max_solve_seconds: float | None = None
+) -> dict:
     study = result.study
     return {
         "study": study.name,
         "description": study.description,
         "steps_selected": steps or "all",
         "figures": figures,
+        "max_solve_seconds": max_solve_seconds,
         "configuration": study.configuration,
         "solver_options": study.solver.ipopt_options(warm=False),
         "steps": [

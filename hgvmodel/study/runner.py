@@ -56,7 +56,8 @@ def run_study(
     and a rerun resumes: stored steps whose configuration is unchanged are loaded, not solved
     again; ``fresh=True`` recomputes everything. The step tables and the summary are written
     before the analyses, figures and report run, so a fault in those loses no solved step.
-    ``max_solve_seconds`` caps each IPOPT solve's wall time.
+    ``max_solve_seconds`` is each step's wall-clock budget, its retries included (recorded
+    in the manifest).
     """
     started = time.perf_counter()
     solver, selected = _with_solve_cap(study, select_steps(study.steps, steps), max_solve_seconds)
@@ -74,7 +75,9 @@ def run_study(
         if steps is not None:  # a partial run: the other steps' rows stay
             summary = merged_summary(out / "summary.csv", summary, positions)
         atomic_write_csv(out / "summary.csv", summary)
-        atomic_write_json(out / "manifest.json", manifest(result, steps, figures))
+        atomic_write_json(
+            out / "manifest.json", manifest(result, steps, figures, max_solve_seconds)
+        )
     if steps is None and study.analyses:  # analyses need the whole study
         analysed = time.perf_counter()
         keys = [manager.keys.get(step.name, "") for step in selected]
@@ -84,7 +87,9 @@ def run_study(
         write_products(result, out, figures=figures)
     result.timings["total_s"] = time.perf_counter() - started
     if out is not None:
-        atomic_write_json(out / "manifest.json", manifest(result, steps, figures))
+        atomic_write_json(
+            out / "manifest.json", manifest(result, steps, figures, max_solve_seconds)
+        )
     return result
 
 
