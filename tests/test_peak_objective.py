@@ -82,7 +82,9 @@ def test_the_min_max_optimum_is_the_lowest_enforceable_limit():
             name="limit -1 %",
             seed="min-max",
             problem=step3.with_heat_limit("chapman", 0.99 * peak),
-            solver=solver,
+            # IPOPT proves local infeasibility here after ~500 iterations with MUMPS 5.8.2
+            # (66 with cyipopt-wheels' 5.5.1): give it room to say so, not to run out
+            solver=SolverOptions(max_iterations=1500),
         )
     )
     assert not below.converged and "infeasible" in below.status_text
