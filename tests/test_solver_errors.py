@@ -61,3 +61,30 @@ def test_a_programming_error_in_the_iteration_callback_is_raised(monkeypatch, mo
 
 def test_without_faults_the_same_model_solves(model):
     assert solve(model).status is SolveStatus.OPTIMAL
+
+
+def test_result_objects_print_short():
+    """A SolveResult or Verification prints one line, not its arrays and multipliers."""
+    import numpy as np
+
+    from hgvmodel.analysis.verification import Verification
+    from hgvmodel.solver.result import Multipliers, SolveResult, SolveStatus
+
+    many = {f"c[{k}]": 1.0 for k in range(5000)}
+    result = SolveResult(
+        status=SolveStatus.OPTIMAL,
+        ipopt_status=0,
+        message="ok",
+        iterations=42,
+        objective=1.5,
+        nlp_setup_time_s=0.1,
+        solve_time_s=0.2,
+        warm_started=True,
+        multipliers=Multipliers(constraints=many, lower_bounds={}, upper_bounds={}),
+    )
+    text = repr(result)
+    assert "42 iterations" in text and "5000 constraint multipliers" in text and len(text) < 200
+    check = Verification(
+        max_state_error=1e-4, final_miss={}, element_errors=np.zeros(50), propagated=None
+    )
+    assert repr(check) == ("Verification(max state error 0.0001, max element error 0, 50 elements)")

@@ -60,6 +60,12 @@ class Verification:
     def max_element_error(self) -> float:
         return float(np.max(self.element_errors)) if self.element_errors.size else 0.0
 
+    def __repr__(self) -> str:  # the propagated trajectories are arrays: summarized
+        return (
+            f"Verification(max state error {self.max_state_error:.3g}, max element error "
+            f"{self.max_element_error:.3g}, {len(self.element_errors)} elements)"
+        )
+
 
 def control_polynomials(trajectory: Trajectory, name: str) -> list[tuple[float, tuple[float, ...]]]:
     """Per element, control ``name`` as the collocation represents it, as

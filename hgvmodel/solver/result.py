@@ -78,3 +78,15 @@ class SolveResult:
     def linear_algebra_time_s(self) -> float:
         """IPOPT's own time: mostly factorizing and solving the KKT systems (MUMPS)."""
         return self.solve_time_s - self.evaluation_time_s
+
+    def __repr__(self) -> str:  # the multipliers are thousands of numbers: counted, not shown
+        duals = (
+            "no multipliers"
+            if self.multipliers is None
+            else f"{len(self.multipliers.constraints)} constraint multipliers"
+        )
+        return (
+            f"SolveResult({self.status.value}, {self.iterations} iterations, "
+            f"objective {self.objective:.10g}, {self.wall_time_s:.3g} s, "
+            f"warm start {self.warm_started}, {duals})"
+        )
