@@ -335,13 +335,14 @@ def figures(result, folder) -> list[Path]:
 
 
 # --- report ------------------------------------------------------------------------------------
+#: The report's columns: (mission_steps column, header, format).
 REPORT_COLUMNS = (
-    ("name", "step", "s"),
-    ("status", "status", "s"),
+    ("name", "step", None),
+    ("status", "status", None),
     ("iterations", "iterations", "d"),
     ("attempts", "attempts", "d"),
     ("wall_time_s", "wall time [s]", ".1f"),
-    ("model_origin", "model", "s"),
+    ("model_origin", "model", None),
     ("final_speed_m_s", "final speed [m/s]", ".2f"),
     ("flight_time_s", "time [s]", ".1f"),
     ("w1_miss_km", "w1 miss [km]", ".3g"),
@@ -354,21 +355,15 @@ REPORT_COLUMNS = (
 )
 
 
-def _cell(value, spec: str) -> str:
-    if isinstance(value, float) and not math.isfinite(value):
-        return "-"
-    return format(value, spec) if isinstance(value, int | float) else str(value)
-
-
 def table_lines(table: pd.DataFrame) -> list[str]:
-    lines = [
-        "| " + " | ".join(title for _, title, _ in REPORT_COLUMNS) + " |",
-        "|" + "---|" * len(REPORT_COLUMNS),
-    ]
-    for row in table.to_dict("records"):
-        cells = [_cell(row.get(key, math.nan), spec) for key, _, spec in REPORT_COLUMNS]
-        lines.append("| " + " | ".join(cells) + " |")
-    return lines
+    """The steps table as Markdown (a missing column: empty cells)."""
+    from hgvmodel_studies.markdown import markdown_table
+
+    keys = [key for key, _, _ in REPORT_COLUMNS]
+    shown = table.reindex(columns=keys)
+    formats = {key: spec for key, _, spec in REPORT_COLUMNS if spec is not None}
+    headers = {key: title for key, title, _ in REPORT_COLUMNS}
+    return [markdown_table(shown, formats, headers)]
 
 
 def cross_check_lines(table: pd.DataFrame) -> list[str]:

@@ -10,11 +10,11 @@ from types import SimpleNamespace
 import numpy as np
 import pandas as pd
 import pytest
+from hgvmodel_studies.markdown import format_value, markdown_table
 from hgvmodel_studies.thesis import HEATING_MODELS as MODELS
 from hgvmodel_studies.thesis import prose, reference
 from hgvmodel_studies.thesis.claims import claims
 from hgvmodel_studies.thesis.figures import figures
-from hgvmodel_studies.thesis.markdown import format_value, markdown_table
 from hgvmodel_studies.thesis.report import report
 from hgvmodel_studies.thesis.results import limit_series
 

@@ -12,7 +12,8 @@
 - :mod:`.figures`: Figs 25-42 and the lowest-limit frontier;
 - :mod:`.report`: ``report.md`` and ``tables/table8.md``, ``table9.md``, from the prose in
   ``templates/*.md`` (:mod:`.prose`) filled with the facts; :mod:`.tables`, :mod:`.limits`
-  and :mod:`.differences` build its tables and longer sections, :mod:`.markdown` formats.
+  and :mod:`.differences` build its tables and longer sections,
+  :mod:`hgvmodel_studies.markdown` formats.
 """
 
 from __future__ import annotations

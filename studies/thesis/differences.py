@@ -12,9 +12,9 @@ import math
 
 import numpy as np
 import pandas as pd
+from hgvmodel_studies.markdown import e_notation, fmt, markdown_table
 
 from .definition import HEATING_MODELS as MODELS
-from .markdown import e_notation, fmt, markdown_table
 from .prose import render
 from .reference import (
     STEP7_CHAPMAN_PEAK_STATE,

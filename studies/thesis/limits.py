@@ -9,13 +9,13 @@ import math
 
 import numpy as np
 import pandas as pd
+from hgvmodel_studies.markdown import counts, fmt, lines, markdown_table
 
 from .definition import HEATING_MODELS as MODELS
 from .definition import LIMIT_SEARCH_MAX_ITERATIONS, STEP3, THESIS_SERIES
 from .differences import lowest_printed_limit_kW_m2
 from .evidence import DROP_FLIGHT_PATH_ANGLES_DEG
 from .figures import FIGURE
-from .markdown import counts, fmt, lines, markdown_table
 from .prose import render
 from .results import label, result_table, step_row, steps_table
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from hgvmodel_studies.markdown import counts, e_notation, fmt, lines, markdown_table
+
 from .claims import MONOTONE_RTOL, claims
 from .definition import (
     FINAL_ALTITUDE_M,
@@ -23,7 +25,6 @@ from .definition import (
 from .differences import differences_section
 from .evidence import heat_rate_lower_bound_w_m2
 from .limits import cold_start_section, lowest_limit_section, printed_limits_section
-from .markdown import counts, e_notation, fmt, lines, markdown_table
 from .prose import render
 from .reference import (
     THESIS_LIMITS_W_M2,

@@ -6,10 +6,10 @@ from __future__ import annotations
 import math
 
 import pandas as pd
+from hgvmodel_studies.markdown import markdown_table
 
 from .definition import DERIVED, STEP3, derived_name
 from .definition import HEATING_MODELS as MODELS
-from .markdown import markdown_table
 from .prose import render
 from .reference import THESIS_TABLE8, THESIS_TABLE9
 from .results import label, step_row, steps_table

@@ -1,5 +1,5 @@
-"""Markdown output of the thesis report: numbers in text, table cells and GitHub-flavoured
-tables."""
+"""Markdown output of the studies' reports (the thesis', the mission's): numbers in text,
+table cells and GitHub-flavoured tables."""
 
 from __future__ import annotations
 
