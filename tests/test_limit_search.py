@@ -86,3 +86,24 @@ def test_cold_start_rows(limited):
     np.testing.assert_allclose(
         converged["euclidean_range_km"], table["euclidean_range_km"].iloc[0], rtol=1e-3
     )
+
+
+def test_a_search_bounded_by_the_min_max_optimum_ends_there_without_failures(limited):
+    """With the min-max optimum as its floor the search never tries a limit below floor x
+    (1 + resolution): every trial converges, the last one is at that bound, and the unbounded
+    search's lowest accepted limit is no lower (the min-max optimum is its floor too)."""
+    from hgvmodel.continuation.limit_search import lowest_limit_direct
+
+    seed = limited.outcome("limited")
+    direct = lowest_limit_direct(seed, "chapman")
+    assert direct["status"] == "optimal"
+    floor_kW = direct["peak_heat_rate_kW_m2"]
+    settings = LimitSearch(initial_step=0.3, resolution=0.02, max_solves=40)
+    solver = SolverOptions(max_iterations=200)
+    bounded = lowest_limit(seed, "chapman", settings, solver, floor=floor_kW * 1e3)
+    assert bounded["accepted"].all()
+    assert bounded["heat_limit_kW_m2"].iloc[-1] == pytest.approx(floor_kW * 1.02, rel=1e-9)
+    free = lowest_limit(seed, "chapman", settings, solver)
+    lowest_free = free[free["accepted"]]["heat_limit_kW_m2"].min()
+    assert lowest_free >= floor_kW * (1 - 1e-6)
+    assert len(bounded) < len(free)

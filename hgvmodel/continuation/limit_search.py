@@ -52,8 +52,13 @@ def lowest_limit(
     model_name: str,
     settings: LimitSearch | None = None,
     solver: SolverOptions | None = None,
+    floor: float | None = None,
 ) -> pd.DataFrame:
     """Trials of the search from ``seed`` (a converged step limited by ``model_name``).
+
+    ``floor`` [W/m^2], e.g. the min-max optimum (:func:`lowest_limit_direct`), is a limit
+    known to be the lowest reachable: no trial goes below ``floor * (1 + resolution)``, and
+    the search ends once a trial there converges (a trial below it would only fail).
 
     Returns one row per trial (summary columns plus ``trial``, ``step_fraction``,
     ``accepted``); the last accepted row holds the lowest enforceable limit found.
@@ -68,10 +73,11 @@ def lowest_limit(
     manager = ContinuationManager(solver=solver or SolverOptions(), retry=NO_RETRY)
     manager.outcomes.append(seed)
     current, fraction, rows = seed, settings.initial_step, []
+    lowest = floor * (1.0 + settings.resolution) if floor is not None else 0.0
     for trial in range(1, settings.max_solves + 1):
-        if fraction < settings.resolution:
+        if fraction < settings.resolution or limit <= lowest:
             break
-        candidate = limit * (1.0 - fraction)
+        candidate = max(limit * (1.0 - fraction), lowest)
         outcome = manager.run_step(
             Solve(
                 name=f"{model_name} limit trial {trial}",

@@ -8,6 +8,8 @@ tables in the study's own units.
 
 from __future__ import annotations
 
+import math
+
 import pandas as pd
 
 from hgvmodel.solver import SolverOptions
@@ -90,28 +92,21 @@ def lowest_limits(limit_search: pd.DataFrame) -> pd.DataFrame:
 
 
 def analyses(result):
-    """Tables of the full study: Tables 8-9, lowest limits and their frontier, cold starts."""
-    from hgvmodel.continuation.cold_start import compare_cold_starts, seed_chain
-    from hgvmodel.continuation.limit_search import (
-        LimitSearch,
-        lowest_limit,
-        lowest_limit_direct,
-    )
+    """Tables of the full study: Tables 8-9, lowest limits (directly, then the search down to
+    the direct optimum: its frontier), cold starts; the three models' analyses run in
+    parallel on forked workers (:func:`hgvmodel.study.parallel.map_in_pool`)."""
+    from hgvmodel.study.parallel import map_in_pool
 
     tables = {"table8": table8(result), "table9": table9(result)}
-    frontiers, colds, directs = [], [], []
-    step0 = result.outcomes[0]
-    trial_solver = SolverOptions(max_iterations=LIMIT_SEARCH_MAX_ITERATIONS)
-    cold_solver = SolverOptions(max_iterations=COLD_START_MAX_ITERATIONS)
-    for model in HEATING_MODELS:
-        last = result.outcome(f"step7 {model}")
-        if not last.usable:
-            continue
-        frontiers.append(lowest_limit(last, model, LimitSearch(), trial_solver))
-        directs.append(lowest_limit_direct(last, model))
-        cold = compare_cold_starts(last, seed_chain(result.outcomes, last.name), step0, cold_solver)
-        cold.insert(0, "heating_model", model)
-        colds.append(cold)
+    global _RESULT
+    _RESULT = result  # the forked workers inherit it: nothing of the models is pickled
+    try:
+        per_model = map_in_pool(_model_analyses, list(HEATING_MODELS))
+    finally:
+        _RESULT = None
+    frontiers = [found[0] for found in per_model if found is not None]
+    directs = [found[1] for found in per_model if found is not None]
+    colds = [found[2] for found in per_model if found is not None]
     if frontiers:
         tables["limit_search"] = pd.concat(frontiers, ignore_index=True)
         tables["lowest_limits"] = lowest_limits(tables["limit_search"])
@@ -120,3 +115,34 @@ def analyses(result):
     if colds:
         tables["cold_start"] = pd.concat(colds, ignore_index=True)
     return tables
+
+
+_RESULT = None
+
+
+def _model_analyses(model: str):
+    """One model's lowest limit (min-max, then the search above it), and its cold starts;
+    None if its Step 7 did not converge."""
+    from hgvmodel.continuation.cold_start import compare_cold_starts, seed_chain
+    from hgvmodel.continuation.limit_search import (
+        LimitSearch,
+        lowest_limit,
+        lowest_limit_direct,
+    )
+
+    result = _RESULT
+    last = result.outcome(f"step7 {model}")
+    if not last.usable:
+        return None
+    trial_solver = SolverOptions(max_iterations=LIMIT_SEARCH_MAX_ITERATIONS)
+    cold_solver = SolverOptions(max_iterations=COLD_START_MAX_ITERATIONS)
+    direct = lowest_limit_direct(last, model)
+    floor = direct["peak_heat_rate_kW_m2"] * 1e3
+    frontier = lowest_limit(
+        last, model, LimitSearch(), trial_solver, floor=floor if math.isfinite(floor) else None
+    )
+    cold = compare_cold_starts(
+        last, seed_chain(result.outcomes, last.name), result.outcomes[0], cold_solver
+    )
+    cold.insert(0, "heating_model", model)
+    return frontier, direct, cold

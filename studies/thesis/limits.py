@@ -167,12 +167,16 @@ def _direct_comparison_text(result, direct: dict[str, float], lowest: dict[str, 
         result_table(result, "lowest_limit_direct"),
         result_table(result, "limit_search"),
     )
+    from hgvmodel.continuation.limit_search import LimitSearch
+
     return _direct_comparison(
         direct,
         lowest,
         iterations=int(table["iterations"].sum()),
         wall_time_s=float(table["wall_time_s"].sum()),
         trials=len(trials),
+        converged=int(trials["accepted"].astype(bool).sum()),
+        resolution=LimitSearch().resolution,
     )
 
 
@@ -200,7 +204,6 @@ def _direct_comparison(direct: dict[str, float], lowest: dict[str, float], **sol
         **solves,
         optima=", ".join(f"{label(m)} {direct[m]:.5g} kW/m²" for m in MODELS if m in direct),
         differences=differences or "– (no model has both)",
-        max_iterations=LIMIT_SEARCH_MAX_ITERATIONS,
     )
 
 
