@@ -289,3 +289,43 @@ def test_max_solve_seconds_is_a_budget_for_the_step_and_its_retries(tmp_path):
     assert not outcome.converged
     assert [attempt["status"] for attempt in outcome.attempts] == ["time_limit"]
     assert json.loads((tmp_path / "manifest.json").read_text())["max_solve_seconds"] == 1e-3
+
+
+def _lock_file(folder, pid: int) -> None:
+    import socket
+
+    folder.mkdir(parents=True, exist_ok=True)
+    payload = {"pid": pid, "host": socket.gethostname(), "started": time.time()}
+    (folder / ".hgv.lock").write_text(json.dumps(payload))
+
+
+def test_a_second_run_on_the_same_out_fails_at_once(tmp_path):
+    """A live holder (another process) makes run_study fail before anything is written;
+    the CLI says so in one line with exit code 2."""
+    study = Study(name="locked", description="guess only", steps=(GUESS,))
+    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        _lock_file(tmp_path, holder.pid)
+        with pytest.raises(InputError, match=f"in use by another run \\(pid {holder.pid}"):
+            run_study(study, tmp_path, figures=False, progress=None)
+        assert sorted(p.name for p in tmp_path.iterdir()) == [".hgv.lock"]
+        registry.studies.register("locked_test_study", lambda: study, distribution="tests")
+        try:
+            code = main(["study", "locked_test_study", "--out", str(tmp_path), "--no-figures"])
+        finally:
+            registry.studies.unregister("locked_test_study")
+        assert code == 2
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def test_a_stale_lock_is_taken_over_with_a_warning(tmp_path):
+    study = Study(name="stale", description="guess only", steps=(GUESS,))
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    _lock_file(tmp_path, gone.pid)
+    with pytest.warns(UserWarning, match="taking over the stale lock"):
+        result = run_study(study, tmp_path, figures=False, progress=None)
+    assert result.succeeded and (tmp_path / "summary.csv").exists()
+    assert not (tmp_path / ".hgv.lock").exists()  # released when the run ends

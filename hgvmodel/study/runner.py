@@ -28,6 +28,7 @@ from hgvmodel.continuation.store import StepStore, step_key
 from hgvmodel.solver import SolverOptions
 from hgvmodel.storage import atomic_write_csv, atomic_write_json
 from hgvmodel.study.definition import Study, StudyResult, select_steps
+from hgvmodel.study.lock import FolderLock
 from hgvmodel.study.outputs import (
     load_analyses,
     manifest,
@@ -57,11 +58,21 @@ def run_study(
     again; ``fresh=True`` recomputes everything. The step tables and the summary are written
     before the analyses, figures and report run, so a fault in those loses no solved step.
     ``max_solve_seconds`` is each step's wall-clock budget, its retries included (recorded
-    in the manifest).
+    in the manifest). One run writes into ``out`` at a time (:class:`~.lock.FolderLock`): a
+    second fails at once with an :class:`~hgvmodel.errors.InputError`.
     """
     started = time.perf_counter()
     solver, selected = _with_solve_cap(study, select_steps(study.steps, steps), max_solve_seconds)
-    out = Path(out) if out is not None else None
+    run = (study, steps, figures, progress, fresh, max_solve_seconds, solver, selected, started)
+    if out is None:
+        return _run(None, *run)
+    with FolderLock(Path(out)):
+        return _run(Path(out), *run)
+
+
+def _run(
+    out, study, steps, figures, progress, fresh, max_solve_seconds, solver, selected, started
+) -> StudyResult:
     positions = {step.name: position for position, step in enumerate(study.steps)}
     store = StepStore(out / "steps", fresh=fresh, positions=positions) if out else None
     manager = ContinuationManager(solver=solver, progress=progress, store=store)
