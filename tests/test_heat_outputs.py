@@ -86,10 +86,39 @@ def test_a_negative_heat_rate_is_tabulated_with_no_equilibrium_temperature():
         registry.heating.unregister("negative_fixture")
 
 
-def test_a_nan_heat_rate_is_an_error_naming_the_model():
+def test_a_nan_heat_rate_is_skipped_with_a_warning_unless_the_model_is_required():
+    """A plugin only tabulated never fails the tables (skipped, warning naming it); one the
+    problem uses (``required``) is an error naming it."""
     registry.heating.register("nan_fixture", NanHeating, distribution="tests")
     try:
+        with pytest.warns(errors.PluginWarning, match="nan_fixture.*must be finite"):
+            rates = heat_rates(_two_node_trajectory(), HARV, EARTH_THESIS)
+        assert "nan_fixture" not in rates and "chapman" in rates
         with pytest.raises(errors.PluginError, match="nan_fixture.*must be finite"):
-            heat_rates(_two_node_trajectory(), HARV, EARTH_THESIS)
+            heat_rates(_two_node_trajectory(), HARV, EARTH_THESIS, required=("nan_fixture",))
     finally:
         registry.heating.unregister("nan_fixture")
+
+
+class RaisingHeating(HeatingModel):
+    def heat_rate(self, density, speed, nose_radius, *, angle_of_attack=0.0, xp=None):
+        raise RuntimeError("broken coefficient table")
+
+
+class StringHeating(HeatingModel):
+    def heat_rate(self, density, speed, nose_radius, *, angle_of_attack=0.0, xp=None):
+        return "hot"
+
+
+@pytest.mark.parametrize(
+    "plugin, message", [(RaisingHeating, "broken"), (StringHeating, "non-numeric")]
+)
+def test_a_raising_or_non_numeric_plugin_does_not_break_the_tables(plugin, message):
+    registry.heating.register("faulty_fixture", plugin, distribution="tests")
+    try:
+        with pytest.warns(errors.PluginWarning, match=f"faulty_fixture.*{message}"):
+            frame = trajectory_frame(_two_node_trajectory(), HARV, EARTH_THESIS)
+        assert "heat_rate_chapman_kW_m2" in frame
+        assert not any("faulty_fixture" in column for column in frame.columns)
+    finally:
+        registry.heating.unregister("faulty_fixture")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Collection
 from typing import NamedTuple
 
 import numpy as np
@@ -36,33 +37,59 @@ from hgvmodel.transcription.collocation import cumulative_integral
 from hgvmodel.units import DEG_PER_RAD
 
 
-def heat_rates(trajectory: Trajectory, vehicle: Vehicle, planet: Planet) -> dict[str, np.ndarray]:
+def heat_rates(
+    trajectory: Trajectory, vehicle: Vehicle, planet: Planet, required: Collection[str] = ()
+) -> dict[str, np.ndarray]:
     """Stagnation heat rate [W/m^2] of every registered heating model along ``trajectory``.
 
-    Values must be finite (else :class:`~hgvmodel.errors.PluginError` naming the model); they
-    may be negative, as a hot-wall model's are where the wall is hotter than the recovery
-    temperature. A model that needs a nose radius is skipped if the vehicle has none; one that
-    depends on angle of attack is skipped if the vehicle has no angle-of-attack control.
+    Values must be finite; they may be negative, as a hot-wall model's are where the wall is
+    hotter than the recovery temperature. A model that needs a nose radius is skipped if the
+    vehicle has none; one that depends on angle of attack is skipped if the vehicle has no
+    angle-of-attack control. A model that raises or gives a non-finite or non-numeric value
+    is skipped with a :class:`~hgvmodel.errors.PluginWarning` naming it (nothing may fail
+    for a plugin only tabulated), unless it is in ``required`` (the models a problem uses):
+    then it is a :class:`~hgvmodel.errors.PluginError` naming it.
     """
     state, controls = trajectory.state(), trajectory.control_values()
     rates = {}
     for name in registry.heating.names():
-        model = registry.heating.create(name)
-        if (model.uses_nose_radius and vehicle.nose_radius_m is None) or (
-            model.uses_angle_of_attack and not vehicle.aerodynamics.uses_angle_of_attack
-        ):
-            continue
+        try:
+            model = registry.heating.create(name)
+            if (model.uses_nose_radius and vehicle.nose_radius_m is None) or (
+                model.uses_angle_of_attack and not vehicle.aerodynamics.uses_angle_of_attack
+            ):
+                continue
+            rates[name] = _finite_heat_rate(name, model, state, controls, vehicle, planet)
+            rates[name] = rates[name] * np.ones_like(trajectory.time)
+        except Exception as error:
+            if name in required:
+                raise
+            warnings.warn(
+                f"heating model '{name}' skipped in the tables: {error}",
+                errors.PluginWarning,
+                stacklevel=2,
+            )
+            rates.pop(name, None)
+    return rates
+
+
+def _finite_heat_rate(name, model, state, controls, vehicle, planet) -> np.ndarray:
+    origin = registry.heating.info(name).origin
+    try:
         rate = np.asarray(
             stagnation_heat_rate(model, state, controls, vehicle, planet), dtype=float
-        ) * np.ones_like(trajectory.time)
-        if not np.all(np.isfinite(rate)):
-            bad = rate[~np.isfinite(rate)][0]
-            raise errors.PluginError(
-                f"heating model '{name}' ({registry.heating.info(name).origin}) returned "
-                f"{bad!r} W/m^2 at a valid state; heat rates must be finite"
-            )
-        rates[name] = rate
-    return rates
+        )
+    except (TypeError, ValueError) as error:
+        raise errors.PluginError(
+            f"heating model '{name}' ({origin}) returned a non-numeric heat rate: {error}"
+        ) from None
+    if not np.all(np.isfinite(rate)):
+        bad = rate[~np.isfinite(rate)][0]
+        raise errors.PluginError(
+            f"heating model '{name}' ({origin}) returned {bad!r} W/m^2 at a valid state; "
+            "heat rates must be finite"
+        )
+    return rate
 
 
 def trajectory_frame(trajectory: Trajectory, vehicle: Vehicle, planet: Planet) -> pd.DataFrame:
@@ -219,6 +246,11 @@ def summary_row(outcome, frame: pd.DataFrame | None = None, verification=None) -
             name = column[len("heat_rate_") : -len("_kW_m2")]
             row[f"peak_heat_rate_{name}_kW_m2"] = float(frame[column].max())
             row[f"heat_load_{name}_MJ_m2"] = float(frame[f"heat_load_{name}_MJ_m2"].iloc[-1])
+    if reported_model is not None and f"peak_heat_rate_{reported_model}_kW_m2" not in row:
+        raise errors.PluginError(
+            f"step '{outcome.name}': heating model '{reported_model}', which its heat-rate "
+            "limit uses, could not be evaluated along the solution (see the warning above)"
+        )
     if reported_model is not None:
         row["peak_heat_rate_kW_m2"] = row[f"peak_heat_rate_{reported_model}_kW_m2"]
         row["heat_load_MJ_m2"] = row[f"heat_load_{reported_model}_MJ_m2"]

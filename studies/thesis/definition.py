@@ -134,7 +134,7 @@ def thesis_limit_name(model: str, number: int) -> str:
 
 def peak_heat_rates(outcome) -> dict[str, float]:
     """Peak heat rate [W/m^2] of each thesis heating model along a step's trajectory."""
-    rates = heat_rates(outcome.trajectory, outcome.vehicle, outcome.planet)
+    rates = heat_rates(outcome.trajectory, outcome.vehicle, outcome.planet, HEATING_MODELS)
     return {name: float(rates[name].max()) for name in HEATING_MODELS}
 
 
