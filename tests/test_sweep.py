@@ -261,3 +261,26 @@ def test_a_worker_with_other_store_keys_refuses_to_store_its_points():
     with pytest.raises(KeyMismatchError, match="same hgvmodel version") as caught:
         run_chain(ChainTask((point,), "", SolverOptions(), RetryPolicy()))
     assert describe_failure(caught.value).startswith("error: KeyMismatchError: sweep point")
+
+
+def test_a_sweep_on_an_out_in_use_fails_at_once(tmp_path):
+    """The output folder's lock (as for a study): a live holder -> InputError, nothing
+    solved or written."""
+    import json
+    import subprocess
+    import sys
+
+    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        lock = {"pid": holder.pid, "host": socket.gethostname(), "started": time.time()}
+        (tmp_path / ".hgv.lock").write_text(json.dumps(lock))
+        sweep = Sweep(
+            base=shuttle.problem("unconstrained", 8),
+            parameters=(grid("vehicle.mass_kg", 9.0e4, 9.4e4, 2),),
+        )
+        with pytest.raises(InputError, match="in use by another run"):
+            run_sweep(sweep, tmp_path, progress=None)
+        assert sorted(p.name for p in tmp_path.iterdir()) == [".hgv.lock"]
+    finally:
+        holder.kill()
+        holder.wait()

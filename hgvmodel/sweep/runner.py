@@ -31,6 +31,7 @@ import pandas as pd
 
 from hgvmodel.continuation import Solve
 from hgvmodel.continuation.store import step_key
+from hgvmodel.study.lock import FolderLock
 from hgvmodel.sweep.base import Base, plan, resolve
 from hgvmodel.sweep.cluster import check_cluster_arguments, dask_client
 from hgvmodel.sweep.definition import Point, Sweep, expand, with_constraints
@@ -105,6 +106,8 @@ def run_sweep(
         client = None
         if scheduler is not None:  # reach it (or fail) before anything is solved or written
             client = stack.enter_context(dask_client(scheduler, workers))
+        if out is not None:  # one writer per folder (a second run fails at once, exit 2)
+            stack.enter_context(FolderLock(Path(out)))
         timings = {"connect_s": time.perf_counter() - started}
         base = resolve(sweep, base_plan, out, fresh=fresh, progress=progress)
         timings["base_s"] = time.perf_counter() - started - timings["connect_s"]
