@@ -93,36 +93,35 @@ def lowest_limits(limit_search: pd.DataFrame) -> pd.DataFrame:
 
 def analyses(result):
     """Tables of the full study: Tables 8-9, lowest limits (directly, then the search down to
-    the direct optimum: its frontier), cold starts; the three models' analyses run in
-    parallel on forked workers (:func:`hgvmodel.study.parallel.map_in_pool`)."""
+    the direct optimum: its frontier), cold starts; per model, the limits and the cold starts
+    are separate tasks run in parallel on forked workers
+    (:func:`hgvmodel.study.parallel.map_in_pool`), the longer cold starts first."""
     from hgvmodel.study.parallel import map_in_pool
 
     tables = {"table8": table8(result), "table9": table9(result)}
+    usable = [m for m in HEATING_MODELS if result.outcome(f"step7 {m}").usable]
+    tasks = [("cold", m) for m in usable] + [("limits", m) for m in usable]
     global _RESULT
     _RESULT = result  # the forked workers inherit it: nothing of the models is pickled
     try:
-        per_model = map_in_pool(_model_analyses, list(HEATING_MODELS))
+        done = dict(zip(tasks, map_in_pool(_model_task, tasks), strict=True))
     finally:
         _RESULT = None
-    frontiers = [found[0] for found in per_model if found is not None]
-    directs = [found[1] for found in per_model if found is not None]
-    colds = [found[2] for found in per_model if found is not None]
-    if frontiers:
-        tables["limit_search"] = pd.concat(frontiers, ignore_index=True)
+    if usable:
+        limits = [done[("limits", m)] for m in usable]
+        tables["limit_search"] = pd.concat([frontier for frontier, _ in limits], ignore_index=True)
         tables["lowest_limits"] = lowest_limits(tables["limit_search"])
-    if directs:
-        tables["lowest_limit_direct"] = pd.DataFrame(directs)
-    if colds:
-        tables["cold_start"] = pd.concat(colds, ignore_index=True)
+        tables["lowest_limit_direct"] = pd.DataFrame([direct for _, direct in limits])
+        tables["cold_start"] = pd.concat([done[("cold", m)] for m in usable], ignore_index=True)
     return tables
 
 
 _RESULT = None
 
 
-def _model_analyses(model: str):
-    """One model's lowest limit (min-max, then the search above it), and its cold starts;
-    None if its Step 7 did not converge."""
+def _model_task(task: tuple[str, str]):
+    """``("limits", model)``: the lowest limit (min-max, then the search above it), as
+    ``(search trials, min-max row)``; ``("cold", model)``: Step 7's cold starts."""
     from hgvmodel.continuation.cold_start import compare_cold_starts, seed_chain
     from hgvmodel.continuation.limit_search import (
         LimitSearch,
@@ -130,19 +129,20 @@ def _model_analyses(model: str):
         lowest_limit_direct,
     )
 
+    kind, model = task
     result = _RESULT
     last = result.outcome(f"step7 {model}")
-    if not last.usable:
-        return None
-    trial_solver = SolverOptions(max_iterations=LIMIT_SEARCH_MAX_ITERATIONS)
-    cold_solver = SolverOptions(max_iterations=COLD_START_MAX_ITERATIONS)
+    if kind == "cold":
+        solver = SolverOptions(max_iterations=COLD_START_MAX_ITERATIONS)
+        cold = compare_cold_starts(
+            last, seed_chain(result.outcomes, last.name), result.outcomes[0], solver
+        )
+        cold.insert(0, "heating_model", model)
+        return cold
     direct = lowest_limit_direct(last, model)
     floor = direct["peak_heat_rate_kW_m2"] * 1e3
+    trial_solver = SolverOptions(max_iterations=LIMIT_SEARCH_MAX_ITERATIONS)
     frontier = lowest_limit(
         last, model, LimitSearch(), trial_solver, floor=floor if math.isfinite(floor) else None
     )
-    cold = compare_cold_starts(
-        last, seed_chain(result.outcomes, last.name), result.outcomes[0], cold_solver
-    )
-    cold.insert(0, "heating_model", model)
-    return frontier, direct, cold
+    return frontier, direct
