@@ -12,6 +12,14 @@ from collections.abc import Sequence
 from hgvmodel.errors import InputError
 
 
+def require_number(field: str, value) -> float:
+    """A finite real number: not a bool or a string (``float("1e3")`` and ``float(True)``
+    would pass :func:`require_finite`)."""
+    if isinstance(value, bool | str | bytes):
+        raise InputError(f"{field} must be a finite number, got {value!r}")
+    return require_finite(field, value)
+
+
 def require_finite(field: str, value: float) -> float:
     try:
         number = float(value)

@@ -242,3 +242,31 @@ def test_a_label_named_like_a_summary_column_is_rejected(label):
     with pytest.raises(InputError, match="label"):
         Solve(name="s", changes={"objective": "crossrange"}, labels={label: "x"})
     Solve(name="s", changes={"objective": "crossrange"}, labels={"series": "x"})  # allowed
+
+
+@pytest.mark.parametrize(
+    "changes, field",
+    [
+        ({"bank": math.nan}, "bank"),
+        ({"angle_of_attack": "0.1"}, "angle_of_attack"),
+        ({"initial_state": {"speed": math.inf}}, "initial_state.speed"),
+        ({"initial_state": {"altitude": True}}, "initial_state.altitude"),
+        ({"stop_altitude_m": math.nan}, "stop_altitude_m"),
+    ],
+)
+def test_a_propagation_with_a_non_finite_state_or_control_is_bad_input(changes, field):
+    """Checked when the step is defined (a NaN bank used to hang solve_ivp)."""
+    from hgvmodel.continuation import Propagate
+    from hgvmodel.errors import InputError
+
+    state = {
+        "altitude": 8.0e4,
+        "longitude": 0.0,
+        "latitude": 0.0,
+        "speed": 7.0e3,
+        "flight_path_angle": 0.0,
+        "heading": 0.0,
+    }
+    state.update(changes.pop("initial_state", {}))
+    with pytest.raises(InputError, match=field.replace(".", r"\.")):
+        Propagate(name="p", vehicle=HARV, initial_state=state, **changes)

@@ -13,7 +13,7 @@ from hgvmodel.physics.planet import EARTH_THESIS, Planet
 from hgvmodel.physics.vehicle import Vehicle
 from hgvmodel.problem import GlideProblem
 from hgvmodel.solver import SolverOptions
-from hgvmodel.validation import require_int, require_positive, require_range
+from hgvmodel.validation import require_int, require_number, require_positive, require_range
 
 if TYPE_CHECKING:
     from hgvmodel.continuation.outcome import StepOutcome
@@ -58,6 +58,13 @@ class Propagate:
         missing = [name for name in STATE_NAMES if name not in self.initial_state]
         if missing:
             raise InputError(f"step '{self.name}': initial_state is missing {missing}")
+        # a NaN state or control made solve_ivp loop without end
+        for name in STATE_NAMES:
+            require_number(f"step '{self.name}' initial_state.{name}", self.initial_state[name])
+        require_number(f"step '{self.name}' bank", self.bank)
+        require_number(f"step '{self.name}' angle_of_attack", self.angle_of_attack)
+        if self.stop_altitude_m is not None:
+            require_number(f"step '{self.name}' stop_altitude_m", self.stop_altitude_m)
         require_positive(f"step '{self.name}' final_time_s", self.final_time_s, "s")
         for name in self.shift_to_final:
             if name not in ("longitude", "latitude"):
