@@ -57,6 +57,7 @@ from hgvmodel.constraints import NoFlyZone
 from hgvmodel.continuation import Propagate, Solve
 from hgvmodel.errors import InputError
 from hgvmodel.phases import MultiPhaseProblem, Phase, Waypoint, is_multi_phase
+from hgvmodel.physics.dynamics import great_circle_distance_m
 from hgvmodel.problem import BoundaryConditions, GlideProblem, Mesh
 from hgvmodel.units import RAD_PER_DEG
 from hgvmodel.validation import require_int
@@ -219,13 +220,6 @@ def steps(elements: int = ELEMENTS, fine_elements: int = FINE_ELEMENTS) -> list:
 
 
 # --- analyses ----------------------------------------------------------------------------------
-def _great_circle_km(latitude, longitude, to_latitude, to_longitude, radius_m) -> float:
-    cosine = math.sin(latitude) * math.sin(to_latitude) + math.cos(latitude) * math.cos(
-        to_latitude
-    ) * math.cos(longitude - to_longitude)
-    return radius_m * math.acos(min(1.0, max(-1.0, cosine))) / 1e3
-
-
 def waypoint_misses_km(outcome) -> dict[str, float]:
     """Great-circle distance [km] from each waypoint to the ground track at the end of the
     phase it closes (NaN for the single-phase step)."""
@@ -237,13 +231,14 @@ def waypoint_misses_km(outcome) -> dict[str, float]:
         outcome.trajectory.parts, WAYPOINTS_DEG, strict=False
     ):
         end = part.final_state()
-        misses[name] = _great_circle_km(
+        distance = great_circle_distance_m(
             end["latitude"],
             end["longitude"],
             latitude * RAD_PER_DEG,
             longitude * RAD_PER_DEG,
             radius,
         )
+        misses[name] = float(distance) / 1e3
     return misses
 
 

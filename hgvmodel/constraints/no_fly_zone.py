@@ -22,6 +22,7 @@ import numpy as np
 
 from hgvmodel.constraints.base import PathConstraint
 from hgvmodel.errors import InputError
+from hgvmodel.physics.dynamics import great_circle_distance_m, unit_chord_squared
 from hgvmodel.physics.mathns import NUMPY
 from hgvmodel.validation import require_finite, require_int, require_range
 
@@ -142,18 +143,7 @@ class NoFlyZone(PathConstraint):
 
     def _unit_chord_squared(self, latitude, longitude, *, xp=NUMPY):
         """``|u - u_c|^2`` of the unit vectors to the point and to the centre."""
-        cos_latitude = xp.cos(latitude)
-        centre = (
-            math.cos(self.latitude) * math.cos(self.longitude),
-            math.cos(self.latitude) * math.sin(self.longitude),
-            math.sin(self.latitude),
-        )
-        point = (
-            cos_latitude * xp.cos(longitude),
-            cos_latitude * xp.sin(longitude),
-            xp.sin(latitude),
-        )
-        return sum((p - c) ** 2 for p, c in zip(point, centre, strict=True))
+        return unit_chord_squared(latitude, longitude, self.latitude, self.longitude, xp=xp)
 
     def _band_relief(self, altitude, *, xp=NUMPY):
         """0 inside the altitude band, rising smoothly to 2 outside it (times ``2 Re^2``, more
@@ -177,8 +167,9 @@ class NoFlyZone(PathConstraint):
     def distances_m(self, trajectory, planet_radius_m: float) -> np.ndarray:
         """Great-circle distance [m] of every point of ``trajectory`` from the centre."""
         states = trajectory.states
-        chord = np.sqrt(self._unit_chord_squared(states["latitude"], states["longitude"]))
-        return 2.0 * planet_radius_m * np.arcsin(np.clip(chord / 2.0, 0.0, 1.0))
+        return great_circle_distance_m(
+            states["latitude"], states["longitude"], self.latitude, self.longitude, planet_radius_m
+        )
 
     def report(self, planet, values: np.ndarray, between_nodes: np.ndarray | None = None) -> dict:
         """Closest approach to the centre and the margin to the circle [km] at the nodes

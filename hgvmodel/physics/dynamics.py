@@ -24,8 +24,11 @@ other reference in which Vinh et al.'s equations are written), one has
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import NamedTuple
+
+import numpy as np
 
 from hgvmodel.physics.mathns import NUMPY
 from hgvmodel.physics.planet import Planet
@@ -316,3 +319,24 @@ def downrange_crossrange(start: Mapping, end: Mapping, *, xp=NUMPY) -> tuple:
         return sum(x * y for x, y in zip(a, b, strict=True))
 
     return xp.atan(dot(u, along) / dot(u, u0)), xp.asin(dot(u, left))
+
+
+def unit_chord_squared(latitude, longitude, to_latitude: float, to_longitude: float, *, xp=NUMPY):
+    """``|u - v|^2`` of the unit position vectors of a ground point (floats, arrays or Pyomo
+    expressions, ``xp``) and a fixed one (floats) [rad]: smooth everywhere, with no
+    ``arccos`` (infinite derivative at zero distance) and no ``1 - cos`` cancellation."""
+    target = (
+        math.cos(to_latitude) * math.cos(to_longitude),
+        math.cos(to_latitude) * math.sin(to_longitude),
+        math.sin(to_latitude),
+    )
+    cos_latitude = xp.cos(latitude)
+    point = (cos_latitude * xp.cos(longitude), cos_latitude * xp.sin(longitude), xp.sin(latitude))
+    return sum((p - t) ** 2 for p, t in zip(point, target, strict=True))
+
+
+def great_circle_distance_m(latitude, longitude, to_latitude, to_longitude, radius_m: float):
+    """Great-circle distance [m] on the sphere of ``radius_m`` between ground points [rad]
+    (NumPy), from their chord (:func:`unit_chord_squared`)."""
+    chord = np.sqrt(unit_chord_squared(latitude, longitude, to_latitude, to_longitude))
+    return 2.0 * radius_m * np.arcsin(np.clip(chord / 2.0, 0.0, 1.0))

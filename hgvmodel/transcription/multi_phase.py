@@ -28,7 +28,7 @@ from hgvmodel import registry
 from hgvmodel.constraints.base import BOUND_PARAMETERS
 from hgvmodel.errors import InputError, PluginError
 from hgvmodel.phases import MultiPhaseProblem
-from hgvmodel.physics.dynamics import STATE_NAMES
+from hgvmodel.physics.dynamics import STATE_NAMES, unit_chord_squared
 from hgvmodel.physics.mathns import NUMPY, PYOMO
 from hgvmodel.trajectory import PhasedTrajectory, Trajectory, split_in_phases
 from hgvmodel.transcription.build import build_phase
@@ -162,16 +162,9 @@ def _add_waypoints(model, problem: MultiPhaseProblem) -> None:
 
 def _chord_squared(latitude, longitude, waypoint, planet_radius_m: float, *, xp=PYOMO):
     """Squared chord [m^2] on the surface sphere between a ground point and the waypoint."""
-    import math
-
-    centre = (
-        math.cos(waypoint.latitude) * math.cos(waypoint.longitude),
-        math.cos(waypoint.latitude) * math.sin(waypoint.longitude),
-        math.sin(waypoint.latitude),
+    return planet_radius_m**2 * unit_chord_squared(
+        latitude, longitude, waypoint.latitude, waypoint.longitude, xp=xp
     )
-    cos_latitude = xp.cos(latitude)
-    point = (cos_latitude * xp.cos(longitude), cos_latitude * xp.sin(longitude), xp.sin(latitude))
-    return planet_radius_m**2 * sum((p - c) ** 2 for p, c in zip(point, centre, strict=True))
 
 
 def _add_objective(model, problem: MultiPhaseProblem, contexts) -> None:
