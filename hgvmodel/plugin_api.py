@@ -105,6 +105,10 @@ class ModelContext(Protocol):
     def heating_model(self, name: str) -> HeatingModel:
         """An instance of heating plugin ``name``."""
 
+    def parameter(self, name: str):
+        """The objective's continuation parameter ``name`` (one of its
+        ``continuation_parameters``) as a model variable held at its value."""
+
     def heat_rate(self, model_name: str, point):
         """Stagnation-point heat rate [W/m^2] of heating plugin ``model_name`` at ``point``."""
 
@@ -167,6 +171,12 @@ class Objective(ABC):
     sense: ClassVar[Literal["minimize", "maximize"]] = "minimize"
     unit: ClassVar[str] = ""
     scale: ClassVar[float] = 1.0
+    #: Options (constructor keywords, kept as attributes of the same name, real numbers) that
+    #: continuation may change without a new model: ``expression`` must use them only through
+    #: ``context.parameter(name)``, a model variable held at the option's value by its bounds.
+    #: A step that changes only these clones its seed's model and is solved on its seed's NLP
+    #: (as a path constraint's ``continuation_parameters``).
+    continuation_parameters: ClassVar[tuple[str, ...]] = ()
 
     @abstractmethod
     def expression(self, context: ModelContext):

@@ -331,12 +331,17 @@ class GlideProblem:
     def multiplier_key(self) -> tuple:
         """The structure apart from the path constraints: problems with equal keys have the
         same variables and equations of motion, so one's multipliers (matched by component
-        name; new constraints start at 0) can warm-start the other."""
+        name; new constraints start at 0) can warm-start the other. The objective's
+        continuation parameters (``Objective.continuation_parameters``) are left out: they
+        are bounds in the model."""
+        parameters = getattr(registry.objectives.get(self.objective), "continuation_parameters", ())
         return (
             self.vehicle,
             self.planet,
             self.objective,
-            tuple(sorted(self.objective_options.items())),
+            tuple(
+                sorted(item for item in self.objective_options.items() if item[0] not in parameters)
+            ),
             self.mesh,
             self.control_smoothing,
             self.control_rates.structure_key() if self.control_rates is not None else (),

@@ -130,6 +130,7 @@ class ProjectedRange(Objective):
     sense = "maximize"
     unit = "m"
     scale = 1.0e6
+    continuation_parameters = ("direction_deg",)  # a footprint's chain in xi keeps one model
 
     def __init__(self, direction_deg: float = 0.0):
         self.direction_deg = require_range(
@@ -143,8 +144,8 @@ class ProjectedRange(Objective):
         start = {name: context.initial(name) for name in names}
         end = {name: context.final(name) for name in names[:2]}
         downrange, crossrange = downrange_crossrange(start, end, xp=PYOMO)
-        xi = math.radians(self.direction_deg)
-        return context.planet.radius_m * (downrange * math.cos(xi) + crossrange * math.sin(xi))
+        xi = context.parameter("direction_deg") * (math.pi / 180.0)
+        return context.planet.radius_m * (downrange * PYOMO.cos(xi) + crossrange * PYOMO.sin(xi))
 
 
 class MinimumHeatLoad(Objective):

@@ -13,6 +13,10 @@ Chaining: without a :class:`Chain` every point is its own task, seeded by the ba
 the parameter's values are given, each point seeded by the one before it (continuation); the
 first by the base solution or the default guess. ``segments`` cuts every chain into that many
 contiguous pieces, which run in parallel (each seeded like a first point).
+
+Variants: ``variants`` names sets of path constraints added to the base problem (e.g.
+``{"unconstrained": (), "heat-limited": (HeatRateLimit(...),)}``); every point is solved
+under each variant, chains never cross variants, and the table's ``variant`` column names it.
 """
 
 from __future__ import annotations
@@ -143,6 +147,9 @@ class Sweep:
         base solution; ``"cold"``: by the problem's default guess (nothing solved first).
     path_constraints : tuple
         Path constraints added to the base problem (e.g. a heat-rate limit to vary).
+    variants : mapping of str to tuple
+        Named sets of path constraints added to the base problem (objects or ``{"type":
+        ...}`` tables); every point is solved under each (default: one, without a name).
     solver : SolverOptions or mapping, optional
         IPOPT settings of the points, or a mapping of ``SolverOptions`` fields replaced in
         the default (the study's settings; for a problem base, ``SolverOptions()``).
@@ -160,6 +167,7 @@ class Sweep:
     solver: SolverOptions | Mapping[str, object] | None = None
     retry: RetryPolicy = field(default_factory=RetryPolicy)
     name: str = "sweep"
+    variants: Mapping[str, tuple] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not isinstance(self.base, GlideProblem | StudyStep):
@@ -175,6 +183,7 @@ class Sweep:
         if repeated:
             raise InputError(f"sweep parameters must differ; repeated: {repeated}")
         self._check_random()
+        self._check_variants()
         if self.start not in STARTS:
             raise InputError(f"sweep start must be one of {STARTS}, got {self.start!r}")
         if self.chain is not None:
@@ -197,10 +206,28 @@ class Sweep:
             raise InputError("random.samples is given, but no parameter is random")
         require_int("random.seed", self.seed, 0, 2**63 - 1)
 
+    def _check_variants(self) -> None:
+        if not isinstance(self.variants, Mapping):
+            raise InputError(
+                f"sweep variants must be a mapping of names to constraint tuples, got "
+                f"{self.variants!r}"
+            )
+        variants = {}
+        for name, constraints in self.variants.items():
+            if not isinstance(name, str) or not name:
+                raise InputError(f"sweep variant names must be non-empty strings, got {name!r}")
+            if not isinstance(constraints, list | tuple):
+                raise InputError(
+                    f"sweep variant {name!r}: give a list of path constraints, got {constraints!r}"
+                )
+            variants[name] = tuple(constraints)
+        object.__setattr__(self, "variants", variants)
+
     def shape(self) -> tuple[int, ...]:
-        """Samples (1 without random parameters) x the number of values of each list/grid."""
+        """Samples (1 without random parameters) x variants (1 without) x the number of
+        values of each list/grid."""
         lists = [len(p.values) for p in self.parameters if isinstance(p, Parameter)]
-        return (max(self.samples, 1), *lists)
+        return (max(self.samples, 1), max(len(self.variants), 1), *lists)
 
 
 @dataclass(frozen=True)
@@ -213,6 +240,12 @@ class Point:
     problem: GlideProblem
     chain: int = 0
     position: int = 0  # within its chain
+    variant: str | None = None  # the sweep's variant (None: the sweep has none)
+
+    def columns(self) -> dict:
+        """The variant (if any) and the parameter values: the columns that name the point."""
+        named = {"variant": self.variant} if self.variant is not None else {}
+        return {**named, **self.values}
 
 
 def point_name(index: int, count: int) -> str:
@@ -233,22 +266,38 @@ def expand(sweep: Sweep, base: GlideProblem) -> list[Point]:
         get_value(base, parameter.path)  # the path exists (or InputError naming it)
     lists = [p for p in sweep.parameters if isinstance(p, Parameter)]
     randoms = [p for p in sweep.parameters if isinstance(p, RandomParameter)]
+    bases = _variant_bases(sweep, base)
     generator = np.random.default_rng(sweep.seed)
     combinations = []
     for _ in range(max(sweep.samples, 1)):
         drawn = {p.path: p.draw(generator) for p in randoms}
-        for values in itertools.product(*(p.values for p in lists)):
-            combinations.append(
-                {**dict(zip((p.path for p in lists), values, strict=True)), **drawn}
-            )
+        for variant in bases:
+            for values in itertools.product(*(p.values for p in lists)):
+                combinations.append(
+                    (variant, {**dict(zip((p.path for p in lists), values, strict=True)), **drawn})
+                )
     chains = _chains(sweep, combinations)
     count = len(combinations)
     points = []
-    for index, values in enumerate(combinations):
+    for index, (variant, values) in enumerate(combinations):
         chain, position = chains[index]
-        problem = _point_problem(base, values, index)
-        points.append(Point(index, point_name(index, count), values, problem, chain, position))
+        problem = _point_problem(bases[variant], values, index)
+        name = point_name(index, count)
+        points.append(Point(index, name, values, problem, chain, position, variant))
     return points
+
+
+def _variant_bases(sweep: Sweep, base: GlideProblem) -> dict:
+    """Variant name (None without variants) -> the base problem with its constraints."""
+    if not sweep.variants:
+        return {None: base}
+    bases = {}
+    for name, constraints in sweep.variants.items():
+        try:
+            bases[name] = with_constraints(base, constraints)
+        except InputError as error:
+            raise InputError(f"sweep variant {name!r}: {error}") from None
+    return bases
 
 
 def _point_problem(base: GlideProblem, values: Mapping[str, object], index: int) -> GlideProblem:
@@ -263,14 +312,14 @@ def _point_problem(base: GlideProblem, values: Mapping[str, object], index: int)
     return problem
 
 
-def _chains(sweep: Sweep, combinations: list[dict]) -> dict[int, tuple[int, int]]:
+def _chains(sweep: Sweep, combinations: list[tuple]) -> dict[int, tuple[int, int]]:
     """Point index -> (chain number, position in the chain)."""
     if sweep.chain is None:
         return {index: (index, 0) for index in range(len(combinations))}
     along = sweep.chain.along
     groups: dict[tuple, list[int]] = {}
-    for index, values in enumerate(combinations):
-        others = tuple((k, repr(v)) for k, v in values.items() if k != along)
+    for index, (variant, values) in enumerate(combinations):
+        others = (variant, *((k, repr(v)) for k, v in values.items() if k != along))
         groups.setdefault(others, []).append(index)
     assigned, number = {}, 0
     for members in groups.values():

@@ -189,7 +189,7 @@ class _Run:
         return PointTask(
             index=point.index,
             name=point.name,
-            values=dict(point.values),
+            values=point.columns(),
             problem=point.problem,
             key=self.keys[point.index],
             chain=point.chain,

@@ -21,6 +21,10 @@
     samples = 10
     seed = 1
 
+    [variants]                           # named constraint sets, each point under each
+    unlimited = []                       # (optional; the table's "variant" column)
+    limited = [{ type = "dynamic_pressure", maximum = 2.0e4 }]
+
     [chain]                              # continuation along one parameter (optional)
     along = "path_constraints.heat_rate_shuttle.maximum"
     segments = 1
@@ -51,7 +55,7 @@ from hgvmodel.sweep.definition import (
     grid,
 )
 
-TOP = ("name", "start", "base", "parameter", "random", "chain", "solver")
+TOP = ("name", "start", "base", "parameter", "random", "chain", "solver", "variants")
 BASE = ("study", "step", "options", "problem", "path_constraints")
 PARAMETER = ("path", "values", "grid", "random")
 GRID = ("start", "stop", "num")
@@ -106,9 +110,21 @@ def parse_sweep(data: dict, where: str = "sweep") -> Sweep:
             seed=randoms.get("seed", 0),
             chain=Chain(**_table("[chain]", chain, CHAIN, ("along",))) if chain else None,
             solver=_solver(data["solver"]) if "solver" in data else None,
+            variants=_variants(data.get("variants", {})),
         )
     except InputError as error:
         raise InputError(f"{where}: {error}") from None
+
+
+def _variants(value) -> dict:
+    if not isinstance(value, dict):
+        raise InputError(f"[variants] must be a table of constraint lists, got {value!r}")
+    for name, constraints in value.items():
+        if not isinstance(constraints, list):
+            raise InputError(
+                f"[variants] {name}: give a list of constraint tables, got {constraints!r}"
+            )
+    return {name: tuple(constraints) for name, constraints in value.items()}
 
 
 def _base(value) -> tuple[GlideProblem | StudyStep, tuple]:

@@ -203,6 +203,11 @@ class TranscriptionContext:
         )
         return holder.peak * scale
 
+    def parameter(self, name: str):
+        """The objective's continuation parameter ``name`` (see
+        :func:`add_objective_parameters`)."""
+        return objective_parameter(self.model, name)
+
     def heating_model(self, name: str):
         """An instance of heating plugin ``name`` (one per model build)."""
         if name not in self._heating:
@@ -234,3 +239,46 @@ def _polynomial(model, name, rate_controlled, weights, nodes):
 def _along(variable, weights, points):
     """``sum_j w_j variable[point_j]``: a polynomial through the points, evaluated."""
     return sum(float(w) * variable[p] for w, p in zip(weights, points, strict=True))
+
+
+#: The model component holding the objective's continuation parameters.
+OBJECTIVE_PARAMETERS = "objective_parameter"
+
+
+def add_objective_parameters(model, plugin) -> None:
+    """``objective_parameter[name]`` for each of the objective ``plugin``'s
+    ``continuation_parameters``: a variable whose bounds hold it at the option's value, so
+    that a change of the value is a change of bounds (the clone keeps the model and its NLP,
+    :mod:`hgvmodel.solver.nlp_reuse`; IPOPT treats the variable as a parameter)."""
+    import pyomo.environ as pyo
+
+    names = list(getattr(plugin, "continuation_parameters", ()))
+    if names:
+        setattr(model, OBJECTIVE_PARAMETERS, pyo.Var(names, dense=True))
+        set_objective_parameters(model, plugin)
+
+
+def set_objective_parameters(model, plugin) -> None:
+    """Hold ``model``'s objective parameters at the values of ``plugin``'s options."""
+    component = model.find_component(OBJECTIVE_PARAMETERS)
+    for name in getattr(plugin, "continuation_parameters", ()):
+        value = getattr(plugin, name)
+        if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value):
+            raise InputError(
+                f"objective option {name!r} is a continuation parameter: it must be a finite "
+                f"number, got {value!r}"
+            )
+        component[name].setlb(float(value))
+        component[name].setub(float(value))
+        component[name].set_value(float(value))
+
+
+def objective_parameter(model, name: str):
+    """The variable of the objective's continuation parameter ``name`` on ``model``."""
+    component = model.find_component(OBJECTIVE_PARAMETERS)
+    if component is None or name not in component:
+        raise InputError(
+            f"context.parameter({name!r}): the objective declares no continuation parameter "
+            f"{name!r} (its continuation_parameters)"
+        )
+    return component[name]

@@ -10,6 +10,7 @@ from hgvmodel.transcription.collocation import ElementIndex
 from hgvmodel.transcription.context import (
     TIME_UNIT_S,
     TranscriptionContext,
+    add_objective_parameters,
     control_names,
     decision_controls,
     rate_controls,
@@ -125,6 +126,7 @@ def add_objective(context: TranscriptionContext) -> None:
 
     model, problem = context.model, context.problem
     plugin = registry.objectives.create(problem.objective, **problem.objective_options)
+    add_objective_parameters(model, plugin)
     sign = -1.0 if plugin.sense == "maximize" else 1.0
     expression = registry.plugin_expression(
         registry.objectives, problem.objective, lambda: plugin.expression(context)

@@ -32,7 +32,13 @@ from hgvmodel.physics.dynamics import STATE_NAMES, unit_chord_squared
 from hgvmodel.physics.mathns import NUMPY, PYOMO
 from hgvmodel.trajectory import PhasedTrajectory, Trajectory, split_in_phases
 from hgvmodel.transcription.build import build_phase
-from hgvmodel.transcription.context import TranscriptionContext, decision_controls
+from hgvmodel.transcription.context import (
+    TranscriptionContext,
+    add_objective_parameters,
+    decision_controls,
+    objective_parameter,
+    set_objective_parameters,
+)
 from hgvmodel.transcription.extraction import trajectory_from_model
 from hgvmodel.transcription.initialization import (
     apply_problem_data,
@@ -75,6 +81,9 @@ class MultiPhaseContext:
 
     def heating_model(self, name: str):
         return self.contexts[0].heating_model(name)
+
+    def parameter(self, name: str):
+        return objective_parameter(self.contexts[0].model.parent_block(), name)
 
     def peak(self, quantity, scale: float = 1.0, *, points_between_nodes: int = 0):
         """One variable bounding ``quantity`` in every phase (see
@@ -171,6 +180,7 @@ def _add_objective(model, problem: MultiPhaseProblem, contexts) -> None:
     import pyomo.environ as pyo
 
     plugin = registry.objectives.create(problem.objective, **problem.objective_options)
+    add_objective_parameters(model, plugin)
     sign = -1.0 if plugin.sense == "maximize" else 1.0
     context = MultiPhaseContext(contexts)
     expression = registry.plugin_expression(
@@ -213,7 +223,10 @@ def apply_multi_phase_data(model, problem: MultiPhaseProblem) -> None:
             "constraint kinds, exact waypoints) from the one this model was built for"
         )
     for k, phase_problem in enumerate(problem.phase_problems()):
-        apply_problem_data(model.phases[k], phase_problem)
+        apply_problem_data(model.phases[k], phase_problem, objective=False)
+    set_objective_parameters(
+        model, registry.objectives.create(problem.objective, **problem.objective_options)
+    )
     radius = problem.planet.radius_m
     for phase in problem.phases:
         if phase.waypoint is not None and not phase.waypoint.exact:
