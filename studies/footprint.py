@@ -37,7 +37,7 @@ continuation parameter of the objective), each chain one Dask task.
 
 Checks (``footprint_check`` table): every point must be the best of *all* solved end points
 in its own direction (the support function's defining property): a point another one beats
-is a local optimum. Measured with 37 directions: no point beaten by more than 1 m.
+is a local optimum. Measured with 37 directions: no point is beaten (largest gap 0).
 
 Run as ``hgv study footprint --out OUT``.
 
@@ -254,6 +254,8 @@ def figures(result, folder) -> list:
             down, cross = group["downrange_km"].to_numpy(), group["crossrange_km"].to_numpy()
             (line,) = ax.plot(cross, down, marker=".", label=variant)
             ax.plot(-cross, down, color=line.get_color())
+            # the hull's edge between the two end points of xi = 180 deg (straight back)
+            ax.plot([-cross[-1], cross[-1]], [down[-1], down[-1]], "--", color=line.get_color())
         ax.plot([0.0], [0.0], "k^", label="entry (heading up)")
         ax.set_aspect("equal", adjustable="datalim")
     with figure_axes(

@@ -94,6 +94,57 @@ def test_points_are_the_product_of_the_lists_and_chains_follow_the_axis(problem)
     assert [(p.chain, p.position) for p in independent] == [(0, 0), (1, 0), (2, 0)]
 
 
+def test_variants_repeat_every_point_under_their_constraints_and_chain_apart(problem):
+    unlimited = replace(problem, path_constraints=())
+    limit = {"type": "heat_rate", "model": "shuttle", "maximum": 8e5}
+    sweep = Sweep(
+        base=unlimited,
+        parameters=(grid("vehicle.mass_kg", 9e4, 9.2e4, 3),),
+        variants={"free": (), "limited": (limit,)},
+        chain=Chain(along="vehicle.mass_kg"),
+    )
+    assert sweep.shape() == (1, 2, 3)
+    points = expand(sweep, unlimited)
+    assert [p.variant for p in points] == ["free"] * 3 + ["limited"] * 3
+    assert [p.problem.heat_limit("shuttle") for p in points[:3]] == [None] * 3
+    assert {p.problem.heat_limit("shuttle").maximum for p in points[3:]} == {8e5}
+    assert [(p.chain, p.position) for p in points] == [
+        (0, 0),
+        (0, 1),
+        (0, 2),
+        (1, 0),
+        (1, 1),
+        (1, 2),
+    ]
+    assert list(points[3].columns()) == ["variant", "vehicle.mass_kg"]
+    assert points[3].columns()["variant"] == "limited"
+    without = expand(Sweep(base=unlimited, parameters=sweep.parameters), unlimited)
+    assert [p.variant for p in without] == [None] * 3 and "variant" not in without[0].columns()
+    # from a sweep file
+    data = {
+        "base": {"study": "shuttle", "step": "unconstrained", "options": {"elements": 10}},
+        "parameter": [{"path": "vehicle.mass_kg", "values": [9e4]}],
+        "variants": {"free": [], "limited": [limit]},
+    }
+    assert parse_sweep(data).variants == {"free": (), "limited": (limit,)}
+
+
+@pytest.mark.parametrize(
+    "variants, message",
+    [
+        ([(), ()], "variants must be a mapping"),
+        ({"": ()}, "variant names must be non-empty strings"),
+        ({"a": {"type": "heat_rate"}}, "variant 'a': give a list of path constraints"),
+        ({"a": ({"type": "nonsense"},)}, "sweep variant 'a'"),
+    ],
+)
+def test_bad_variants_name_the_variant(problem, variants, message):
+    with pytest.raises(InputError, match=message):
+        sweep = Sweep(base=problem, parameters=(grid("vehicle.mass_kg", 9e4, 9.2e4, 2),),
+                      variants=variants)  # fmt: skip
+        expand(sweep, problem)
+
+
 def test_random_samples_are_seeded_and_within_their_range(problem):
     def draws(seed):
         sweep = Sweep(
