@@ -30,6 +30,9 @@ if TYPE_CHECKING:
 
 FIGSIZE_IN = (7.0, 4.5)
 DPI = 120
+#: Margins of :func:`figure_axes`' axes (fractions of the figure), room for a title, tick
+#: labels of up to six characters and axis labels.
+AXES_MARGINS = {"left": 0.115, "right": 0.975, "bottom": 0.115, "top": 0.925}
 TIME_LABEL = "time [s]"
 LIMIT_STYLE = {"linestyle": "--", "linewidth": 1.0}
 
@@ -604,7 +607,10 @@ def figure_axes(path: Path, title: str, xlabel: str, ylabel: str) -> Iterator[Ax
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=FIGSIZE_IN, dpi=DPI, layout="constrained")
+    # fixed margins for the one-axes figures: matplotlib's constrained layout measured every
+    # text for ~35 % of a figure's drawing time (523 vs 339 ms)
+    figure = Figure(figsize=FIGSIZE_IN, dpi=DPI)
+    figure.subplots_adjust(**AXES_MARGINS)
     FigureCanvasAgg(figure)
     ax = figure.add_subplot()
     try:

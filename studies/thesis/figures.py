@@ -361,22 +361,41 @@ def figure_plan(result, folder: Path) -> Plan:
     ]
 
 
+#: The plan being drawn, for the forked workers of :func:`figures` (they inherit it).
+_PLAN: Plan = []
+
+
+def _draw(index: int) -> tuple[str, object, str | None]:
+    """Draw the plan's figure ``index``: (name, what it wrote, why it was skipped)."""
+    name, draw = _PLAN[index]
+    try:
+        return name, draw(), None
+    except (KeyError, ValueError) as error:
+        return name, None, str(error)
+
+
 def figures(result, folder) -> list[Path]:
     """Write thesis Figs 25-42 and the lowest-limit frontier as PNGs; return the files.
 
-    A figure whose steps did not converge is left out (its steps have no trajectory); a figure
-    that cannot be drawn from what is there is skipped with a warning.
+    The figures are drawn on both cores (forked workers, :func:`map_in_pool`; measured: 25
+    figures, ~0.4 s each). A figure whose steps did not converge is left out (its steps have
+    no trajectory); a figure that cannot be drawn from what is there is skipped with a
+    warning.
     """
+    from hgvmodel.study.parallel import map_in_pool
+
+    global _PLAN
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
+    _PLAN = figure_plan(result, folder)
+    try:
+        drawn = map_in_pool(_draw, list(range(len(_PLAN))))
+    finally:
+        _PLAN = []
     paths: list[Path] = []
-    for name, draw in figure_plan(result, folder):
-        try:
-            written = draw()
-        except (KeyError, ValueError) as error:
-            warnings.warn(f"thesis report: figure {name} skipped: {error}", stacklevel=2)
-            continue
-        if written is None:
-            continue
-        paths.extend(written if isinstance(written, list) else [Path(written)])
+    for name, written, skipped in drawn:
+        if skipped is not None:
+            warnings.warn(f"thesis report: figure {name} skipped: {skipped}", stacklevel=2)
+        elif written is not None:
+            paths.extend(written if isinstance(written, list) else [Path(written)])
     return paths
