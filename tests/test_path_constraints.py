@@ -207,28 +207,24 @@ def test_the_last_step_a_seed_seeds_solves_the_seeds_model_in_place():
     assert speed["c"] < speed["b"]  # "c" was solved with its own, lower limit
 
 
-def test_a_second_model_of_a_structure_is_a_reinitialized_clone():
-    """Two limit branches off the same seed: the second one's model is the first one's,
-    cloned and reinitialized from the seed instead of built; it reaches the optimum that a
-    newly built model reaches from the same seed and multipliers."""
-    from hgvmodel.solver import solve
-    from hgvmodel.transcription import build_model
-
-    manager = ContinuationManager()
-    manager.run([GUESS, Solve(name="free", problem=UNCONSTRAINED)])
-    first = _limited(manager, "limit a", HeatRateLimit(model="chapman", maximum=4.0e6))
-    second = _limited(manager, "limit b", HeatRateLimit(model="chapman", maximum=3.0e6))
-    assert first.model_origin == "built" and second.model_origin == "reinitialized"
-    assert second.model is not first.model
-    free = manager.outcome("free")
-    built = build_model(second.problem, free.trajectory)
-    reference = solve(built, manager.solver, free.solve.multipliers)
-    assert reference.converged
-    assert second.solve.objective == pytest.approx(reference.objective, rel=1e-7)
-    # the donor model keeps its own problem and solution
-    from hgvmodel.transcription import trajectory_from_model
-
-    assert first.model.heat_rate_chapman.upper.value == 4.0e6
-    now = trajectory_from_model(first.model)
-    for name, values in first.trajectory.states.items():
-        np.testing.assert_array_equal(now.states[name], values)
+def test_a_branch_takes_no_model_from_a_sibling_branch_so_order_does_not_matter():
+    """Two limit branches off the same seed: each builds its own model (a model of the same
+    structure on a sibling branch is not a donor), so either branch gives bit-identical
+    numbers whichever ran first -- the property that lets a study run its chains in
+    parallel (hgvmodel.study.branches) with the numbers of a serial run."""
+    limits = {
+        "limit a": HeatRateLimit(model="chapman", maximum=4.0e6),
+        "limit b": HeatRateLimit(model="chapman", maximum=3.0e6),
+    }
+    runs = {}
+    for order in (("limit a", "limit b"), ("limit b", "limit a")):
+        manager = ContinuationManager()
+        manager.run([GUESS, Solve(name="free", problem=UNCONSTRAINED)])
+        runs[order] = {name: _limited(manager, name, limits[name]) for name in order}
+    for name in limits:
+        first, second = (runs[order][name] for order in runs)
+        assert first.model_origin == second.model_origin == "built"
+        assert first.solve.iterations == second.solve.iterations
+        assert first.solve.objective == second.solve.objective
+        for state, values in first.trajectory.states.items():
+            np.testing.assert_array_equal(second.trajectory.states[state], values)

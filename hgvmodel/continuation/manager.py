@@ -67,8 +67,9 @@ class ContinuationManager:
         self.models = ModelPool(self.outcomes, keep_models=self.keep_models)
 
     def run(self, steps: list[Step]) -> list[StepOutcome]:
-        """Run ``steps`` after those already run; every outcome so far."""
-        _check_steps(steps)
+        """Run ``steps`` after those already run (which they may name as seeds); every
+        outcome so far."""
+        _check_steps(steps, [outcome.name for outcome in self.outcomes])
         previous = self.outcomes[-1].name if self.outcomes else None
         for step in steps:
             seed = (step.seed or previous) if isinstance(step, Solve) else None
@@ -283,8 +284,9 @@ class ContinuationManager:
             self.progress(message)
 
 
-def _check_steps(steps: list[Step]) -> None:
-    """Steps are Propagate/Solve, uniquely named, each seeded by an earlier one."""
+def _check_steps(steps: list[Step], earlier: list[str]) -> None:
+    """Steps are Propagate/Solve, uniquely named, each seeded by an earlier one (or by one of
+    the ``earlier`` steps, already run)."""
     if not steps:
         raise InputError("a study needs at least one step")
     for position, step in enumerate(steps):
@@ -296,7 +298,7 @@ def _check_steps(steps: list[Step]) -> None:
         raise InputError(f"step names must be unique; repeated: {duplicates}")
     for position, step in enumerate(steps):
         seed = getattr(step, "seed", None)
-        if seed is not None and seed not in names[:position]:
+        if seed is not None and seed not in earlier and seed not in names[:position]:
             raise InputError(
                 f"step '{step.name}' is seeded by '{seed}', which is not an earlier step"
             )

@@ -6,8 +6,12 @@ For a step seeded by a solved step, :meth:`ModelPool.model_for`
   :meth:`~hgvmodel.problem.GlideProblem.structure_key`: only bounds, boundary values or limits
   differ), or takes the seed's model itself (*reused*) when this is the last step the seed
   seeds (:meth:`ModelPool.claim`) and models are not kept;
-- otherwise *reinitializes* a clone of an earlier step's model of the problem's structure
-  from the seed's trajectory, as building would, cheaper;
+- otherwise *reinitializes* a clone of a model of the problem's structure held by one of the
+  step's ancestors (its seed, the seed's seed, ...) from the seed's trajectory, as building
+  would, cheaper (only ancestors: a step's result must not depend on which other branches
+  ran before it, so that a study's chains give the same numbers run in any order or in
+  parallel, :mod:`hgvmodel.study.branches`; measured on the thesis' printed-limit Step 4, a
+  donor from another branch gave the same range but a longitudinal range 1e-4 apart);
 - otherwise (or when asked for a fresh model) *builds* one, initialized from the seed's
   trajectory.
 
@@ -72,14 +76,22 @@ class ModelPool:
             apply_problem_data(model, problem)
             return model, origin
         guess = seed.trajectory if seed is not None else None
-        donor = None if fresh or guess is None else self._donor(problem.structure_key())
+        donor = None if fresh or guess is None else self._donor(problem.structure_key(), seed)
         if donor is not None:
             return reinitialized_clone(donor, problem, guess), ModelOrigin.REINITIALIZED
         return build_model(problem, guess), ModelOrigin.BUILT
 
-    def _donor(self, key: tuple):
-        """The model of the latest solved step whose problem has structure ``key``, if any."""
-        for outcome in reversed(self.outcomes):
-            if outcome.model is not None and outcome.problem.structure_key() == key:
+    def _donor(self, key: tuple, seed: StepOutcome):
+        """The model of ``seed`` or its nearest ancestor whose problem has structure ``key``."""
+        by_name = {outcome.name: outcome for outcome in self.outcomes}
+        outcome, visited = seed, set()
+        while outcome is not None and outcome.name not in visited:
+            visited.add(outcome.name)
+            if (
+                outcome.model is not None
+                and outcome.problem is not None
+                and outcome.problem.structure_key() == key
+            ):
                 return outcome.model
+            outcome = by_name.get(outcome.seed)
         return None

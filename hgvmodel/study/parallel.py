@@ -13,14 +13,15 @@ import os
 from concurrent.futures import ProcessPoolExecutor
 
 
+def can_fork() -> bool:
+    """Whether work can be spread over forked processes here (``fork`` exists, 2+ CPUs)."""
+    return (os.cpu_count() or 1) >= 2 and "fork" in multiprocessing.get_all_start_methods()
+
+
 def fork_pool(workers: int = 2) -> ProcessPoolExecutor | None:
     """A pool of up to ``workers`` forked processes (at most the CPU count), or None."""
     count = min(workers, os.cpu_count() or 1)
-    if (
-        count < 1
-        or (os.cpu_count() or 1) < 2
-        or "fork" not in multiprocessing.get_all_start_methods()
-    ):
+    if count < 1 or not can_fork():
         return None
     return ProcessPoolExecutor(max_workers=count, mp_context=multiprocessing.get_context("fork"))
 

@@ -27,6 +27,7 @@ from hgvmodel.continuation import ContinuationManager, Step, StepKind, StepOutco
 from hgvmodel.continuation.store import StepStore, step_key
 from hgvmodel.solver import SolverOptions
 from hgvmodel.storage import atomic_write_csv, atomic_write_json
+from hgvmodel.study.branches import run_steps
 from hgvmodel.study.definition import Study, StudyResult, select_steps
 from hgvmodel.study.lock import FolderLock
 from hgvmodel.study.outputs import (
@@ -76,7 +77,7 @@ def _run(
     positions = {step.name: position for position, step in enumerate(study.steps)}
     store = StepStore(out / "steps", fresh=fresh, positions=positions) if out else None
     manager = ContinuationManager(solver=solver, progress=progress, store=store)
-    outcomes = manager.run(list(selected))
+    outcomes = run_steps(manager, list(selected))  # independent chains on both cores
     solved = time.perf_counter()
     result = _post_process(study, outcomes)
     result.timings.update(solve_s=solved - started, post_processing_s=time.perf_counter() - solved)
