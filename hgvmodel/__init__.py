@@ -16,15 +16,18 @@ physics                :class:`Vehicle`, :data:`CAV`, :data:`HARV`, :data:`CAV_H
                        :class:`PolynomialCoefficients`, :class:`TableCoefficients`,
                        :class:`CavHCoefficients`, :class:`ExponentialAtmosphere`,
                        :class:`InverseSquareGravity`
-transcription, solve   :func:`build_model`, :func:`trajectory_from_model`, :func:`solve`,
-                       :class:`SolverOptions`, :class:`SolveStatus`, :class:`SolveResult`
+transcription, solve   :func:`build_model`, :func:`trajectory_from_model`, :func:`solve` (IPOPT,
+                       then re-propagation: :func:`solve_and_verify`; the bare IPOPT call is
+                       :func:`hgvmodel.solver.solve`), :class:`SolverOptions`,
+                       :class:`SolveStatus`, :class:`SolveResult`
 analysis               :class:`Trajectory`, :func:`propagate`, :func:`constant_controls`,
                        :func:`verify`, :func:`refine`, :func:`trajectory_frame`
 continuation, study    :class:`ContinuationManager`, :class:`Propagate`, :class:`Solve`,
                        :class:`MeshRefinement`, :class:`RetryPolicy`, :class:`StepOutcome`,
                        :class:`Study`, :func:`run_study`
 plugins, errors        :class:`HeatingModel`, :class:`Objective`, :class:`ModelContext`,
-                       :class:`InputError`, :class:`PluginError`, :class:`SolverStackError`
+                       :class:`InputError`, :class:`PluginError`, :class:`SolverStackError`,
+                       :class:`UnverifiedSolutionWarning`
 =====================  =====================================================================
 """
 
@@ -52,7 +55,8 @@ _PUBLIC = {
     "ExponentialAtmosphere": "physics.atmosphere",
     "InverseSquareGravity": "physics.gravity",
     **dict.fromkeys(("build_model", "trajectory_from_model"), "transcription"),
-    **dict.fromkeys(("solve", "SolverOptions", "SolveStatus", "SolveResult"), "solver"),
+    **dict.fromkeys(("SolverOptions", "SolveStatus", "SolveResult"), "solver"),
+    **dict.fromkeys(("solve", "solve_and_verify"), "analysis.verified_solve"),
     "Trajectory": "trajectory",
     **dict.fromkeys(("propagate", "constant_controls"), "analysis.propagation"),
     "verify": "analysis.verification",
@@ -71,7 +75,9 @@ _PUBLIC = {
     ),
     **dict.fromkeys(("Study", "run_study"), "study"),
     **dict.fromkeys(("HeatingModel", "Objective", "ModelContext"), "plugin_api"),
-    **dict.fromkeys(("InputError", "PluginError", "SolverStackError"), "errors"),
+    **dict.fromkeys(
+        ("InputError", "PluginError", "SolverStackError", "UnverifiedSolutionWarning"), "errors"
+    ),
 }
 
 __all__ = sorted(_PUBLIC)

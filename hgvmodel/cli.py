@@ -4,22 +4,29 @@
                                                and which IPOPT and MUMPS solve
     hgv plugins                                list every plugin group
     hgv study NAME --out OUT [--steps A-B] [--no-figures] [--fresh] [--max-solve-seconds S]
-              [--case CASE]
+              [--case CASE] [--accept-unverified]
     hgv sweep SPEC.toml --out OUT [--scheduler ADDRESS] [--workers N] [--fresh]
+              [--accept-unverified]
 
 A study resumes by default: finished steps stored in OUT/steps are loaded when their
 configuration is unchanged; a sweep likewise reuses the points stored in OUT/points.
 
 Bad input exits with code 2 and a one-line message (no traceback); a study with a step that
 did not converge, or a sweep with a point that did not, exits with code 1 after writing what
-it has.
+it has; so does one with a converged step (point) whose re-propagation error exceeds the
+tolerance, unless ``--accept-unverified`` is given (the steps are named either way).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 from pathlib import Path
+
+#: The re-propagation tolerance (``hgvmodel.analysis.verification.VERIFY_TOLERANCE``; written
+#: here too so that ``hgv --help`` imports nothing heavy; tests/test_cli.py checks they agree).
+VERIFY_TOLERANCE = 1.0e-2
 
 
 def _doctor(arguments) -> int:
@@ -79,10 +86,27 @@ def _plugins(arguments) -> int:
     return 0
 
 
+def _unverified_exit(unverified: str, accepted: bool, what: str) -> int:
+    """Report the converged steps or points that do not re-propagate (``unverified``, text);
+    exit code 1 unless they were accepted (``--accept-unverified``)."""
+    if not unverified:
+        return 0
+    if accepted:
+        print(f"warning: {what} not verified by re-propagation (accepted): {unverified}")
+        return 0
+    print(
+        f"error: {what} not verified by re-propagation (normalized error above the tolerance "
+        f"{VERIFY_TOLERANCE:g}): {unverified}; refine the mesh, or pass --accept-unverified",
+        file=sys.stderr,
+    )
+    return 1
+
+
 def _study(arguments) -> int:
     from hgvmodel import registry
     from hgvmodel.errors import InputError
     from hgvmodel.study import run_study
+    from hgvmodel.study.runner import unverified_text
 
     factory = registry.studies.get(arguments.name)
     options = {"case": arguments.case} if arguments.case is not None else {}
@@ -113,15 +137,17 @@ def _study(arguments) -> int:
             "flight_time_s",
             "euclidean_range_km",
             "verify_max_state_error",
+            "verified",
         )
         if c in result.summary
     ]
     print(result.summary[columns].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+    code = _unverified_exit(unverified_text(result), arguments.accept_unverified, "step(s)")
     if not result.succeeded:
         failed = [o.name for o in result.outcomes if not o.converged]
         print(f"error: step(s) did not converge: {', '.join(failed)}", file=sys.stderr)
         return 1
-    return 0
+    return code
 
 
 def _sweep(arguments) -> int:
@@ -133,6 +159,8 @@ def _sweep(arguments) -> int:
         sweep, out, scheduler=arguments.scheduler, workers=arguments.workers, fresh=arguments.fresh
     )
     print(f"wrote {out / 'sweep.parquet'}, {out / 'sweep.csv'} ({len(result.table)} points)")
+    unverified = ", ".join(result.unverified[:20]) + (" ..." if len(result.unverified) > 20 else "")
+    code = _unverified_exit(unverified, arguments.accept_unverified, f"{len(result.unverified)} point(s)")
     if not result.succeeded:
         print(
             f"error: {len(result.failed)} of {len(result.points)} points did not converge "
@@ -140,7 +168,16 @@ def _sweep(arguments) -> int:
             file=sys.stderr,
         )
         return 1
-    return 0
+    return code
+
+
+def _accept_unverified(command) -> None:
+    command.add_argument(
+        "--accept-unverified",
+        action="store_true",
+        help="exit 0 even if a converged solution does not re-propagate within the tolerance "
+        f"({VERIFY_TOLERANCE:g}, normalized state error; column 'verified'); default: exit 1",
+    )
 
 
 def parser() -> argparse.ArgumentParser:
@@ -177,6 +214,7 @@ def parser() -> argparse.ArgumentParser:
     study.add_argument(
         "--case", help="study-specific case, e.g. shuttle: unconstrained|heat-limited"
     )
+    _accept_unverified(study)
     study.set_defaults(run=_study)
     sweep = commands.add_parser(
         "sweep", help="run a sweep file (TOML) as Dask tasks: one row per point in OUT/sweep.*"
@@ -200,16 +238,24 @@ def parser() -> argparse.ArgumentParser:
     sweep.add_argument(
         "--fresh", action="store_true", help="recompute every point (default: reuse OUT/points)"
     )
+    _accept_unverified(sweep)
     sweep.set_defaults(run=_sweep)
     return main
 
 
 def main(argv: list[str] | None = None) -> int:
     arguments = parser().parse_args(argv)
-    from hgvmodel.errors import InputError, PluginError, SolverStackError
+    from hgvmodel.errors import (
+        InputError,
+        PluginError,
+        SolverStackError,
+        UnverifiedSolutionWarning,
+    )
 
     try:
-        return arguments.run(arguments)
+        with warnings.catch_warnings():  # the command reports unverified solutions itself
+            warnings.simplefilter("ignore", UnverifiedSolutionWarning)
+            return arguments.run(arguments)
     except InputError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

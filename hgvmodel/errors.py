@@ -10,6 +10,12 @@ class                           meaning (and what the CLI does with it)
                                 (exit 3)
 :class:`PluginWarning`          a plugin failed to load; the registry goes on without it
 :class:`StoredStepWarning`      a stored step is unreadable and is recomputed
+:class:`UnresumableStepWarning` a step's configuration cannot be fingerprinted: it is
+                                solved on every run and not stored
+:class:`UnverifiedSolution-     a converged solution whose re-propagation error exceeds
+Warning`                        the tolerance (``verified=False``; the CLI exits 1)
+:class:`FingerprintError`       a value has no stable content fingerprint (callers turn
+                                it into an :class:`UnresumableStepWarning`)
 :class:`AerodynamicsDomain-     a solution leaves the data of an aerodynamics model (a
 Warning`                        table): its coefficients there are extrapolated
 ==============================  ======================================================
@@ -51,3 +57,26 @@ class StoredStepWarning(UserWarning):
 
 class AerodynamicsDomainWarning(UserWarning):
     """A solution leaves the data an aerodynamics model is defined by (extrapolated there)."""
+
+
+class UnresumableStepWarning(StoredStepWarning):
+    """A step's configuration has no stable fingerprint: the step is solved on every run and
+    never stored (nor are the steps it seeds, or the study's analyses)."""
+
+
+class UnverifiedSolutionWarning(UserWarning):
+    """A converged solution whose normalized re-propagation error exceeds the tolerance
+    (:data:`hgvmodel.analysis.verification.VERIFY_TOLERANCE`): IPOPT's optimum of the
+    discretized problem is not a trajectory of the equations of motion to that accuracy."""
+
+
+class FingerprintError(TypeError):
+    """A value has no stable content fingerprint (:mod:`hgvmodel.fingerprint`): a lock, an
+    open file, a generator, a C object that cannot be pickled, ..."""
+
+    def __init__(self, value_type: type, where: str, reason: str):
+        self.value_type = value_type
+        self.where = where
+        self.reason = reason
+        name = f"{value_type.__module__}.{value_type.__qualname__}"
+        super().__init__(f"cannot fingerprint a {name} (at {where}): {reason}")

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from functools import cache
 from importlib import import_module
 from importlib.metadata import entry_points
 
@@ -123,6 +124,7 @@ class PluginGroup:
         """Forget what was discovered (after installing a plugin package at run time)."""
         self._plugins = None
         self._duplicates = {}
+        entry_point_distributions.cache_clear()
 
     # -- lookup ------------------------------------------------------------------------
     def names(self) -> list[str]:
@@ -169,6 +171,19 @@ class PluginGroup:
                 f"{self.kind} '{name}' ({self.info(name).origin}) rejected options {options!r}: "
                 f"{type(error).__name__}: {error}"
             ) from error
+
+
+@cache
+def entry_point_distributions() -> dict[str, list[str]]:
+    """Top-level import package -> the distributions whose ``hgvmodel.*`` entry points name
+    a module in it (how a plugin's code is traced to its distribution and version)."""
+    found: dict[str, set[str]] = {}
+    for group in GROUPS:
+        for entry_point in entry_points(group=group.group):
+            if entry_point.dist is not None:
+                top_level = entry_point.value.partition(":")[0].strip().split(".")[0]
+                found.setdefault(top_level, set()).add(entry_point.dist.name)
+    return {top_level: sorted(names) for top_level, names in found.items()}
 
 
 def plugin_expression(group: PluginGroup, name: str, build):

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from hgvmodel import registry
+from hgvmodel import fingerprint, registry
 
 PLUGIN_PACKAGES_DIR = Path(__file__).parent / "plugin_packages"
 #: Folder under ``tests/plugin_packages`` -> distribution name, for every test package.
@@ -34,6 +34,7 @@ def clear_registry_caches() -> None:
     importlib.invalidate_caches()
     for group in registry.GROUPS:
         group.clear_cache()
+    fingerprint.clear_caches()
 
 
 def _builds_wheels_offline() -> bool:

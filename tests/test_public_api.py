@@ -23,10 +23,14 @@ def test_an_unknown_name_is_an_attribute_error():
         hgvmodel.no_such_name  # noqa: B018
 
 
-def test_solve_is_the_function_even_after_the_solver_package_is_imported():
+def test_solve_is_the_verifying_function_even_after_the_solver_package_is_imported():
+    import hgvmodel.analysis.verified_solve
     import hgvmodel.solver.ipopt  # binds the subpackage as an attribute of hgvmodel
 
-    assert callable(hgvmodel.solve) and hgvmodel.solve is hgvmodel.solver.ipopt.solve
+    assert callable(hgvmodel.solve)
+    assert hgvmodel.solve is hgvmodel.analysis.verified_solve.solve_and_verify
+    assert hgvmodel.solve is hgvmodel.solve_and_verify
+    assert hgvmodel.solver.solve is hgvmodel.solver.ipopt.solve  # the bare IPOPT call
 
 
 SCRIPT = """

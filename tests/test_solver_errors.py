@@ -6,10 +6,12 @@ per-iteration callback) of a small shuttle problem (10 x 3).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
-from hgvmodel import SolveStatus, build_model, solve
-from hgvmodel.solver import ipopt
+from hgvmodel import SolveStatus, build_model
+from hgvmodel.solver import ipopt, solve  # the bare IPOPT call (hgvmodel.solve also verifies)
 
 pytestmark = pytest.mark.solver
 
@@ -87,4 +89,10 @@ def test_result_objects_print_short():
     check = Verification(
         max_state_error=1e-4, final_miss={}, element_errors=np.zeros(50), propagated=None
     )
-    assert repr(check) == ("Verification(max state error 0.0001, max element error 0, 50 elements)")
+    assert repr(check) == (
+        "Verification(verified: max state error 0.0001 (tolerance 0.01), max element error 0, "
+        "50 elements)"
+    )
+    checked = replace(result, verified=False, verify_max_state_error=0.05, verification=check)
+    text = repr(checked)
+    assert "NOT verified (re-propagation error 0.05)" in text and len(text) < 240

@@ -256,6 +256,7 @@ def summary_row(outcome, frame: pd.DataFrame | None = None, verification=None) -
         row["heat_load_MJ_m2"] = row[f"heat_load_{reported_model}_MJ_m2"]
         row["peak_wall_temperature_K"] = float(frame[f"wall_temperature_{reported_model}_K"].max())
     if verification is not None:
+        row["verified"] = verification.verified  # max_state_error within its tolerance
         row["verify_max_state_error"] = verification.max_state_error
         row["verify_max_element_error"] = verification.max_element_error
         row["verify_final_altitude_miss_m"] = verification.final_miss["altitude"]

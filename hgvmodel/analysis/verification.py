@@ -12,11 +12,19 @@ the collocation states at every node.
 Errors are normalized per state by ``max |x| + unit`` over the trajectory, with units 1 km
 (altitude), 1 rad (angles), 1 km/s (speed), so each is a relative error that stays
 meaningful for states passing through zero.
+
+A solution is *verified* when its largest normalized state error is within
+:data:`VERIFY_TOLERANCE` (1e-2). Measured on the shipped studies (50 x 3 unless noted): the
+thesis' steps at most 3.4e-3 (step 2, CAV; the HARV steps 1e-6 to 4e-6), the shuttle 2.9e-4,
+CAV-H 6.6e-4 (100 x 3), Apollo 3.0e-4 (25 x 3), the mission 2.8e-3 to 6.3e-3 -- except its
+step 7 (both no-fly zones at full size on 20 x 3 per phase), 1.24e-2, which is flagged; its
+40 x 3 re-solve gives 2.8e-3. A HARV minimum-heat-load solve that IPOPT calls optimal re-
+propagates to 1.7e-2 (50 x 3, cold start) and 0.1 (20 x 3): flagged.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -27,6 +35,11 @@ from hgvmodel.physics.mathns import SCALAR
 from hgvmodel.physics.planet import Planet
 from hgvmodel.physics.vehicle import Vehicle
 from hgvmodel.trajectory import PhasedTrajectory, Trajectory
+from hgvmodel.validation import require_range
+
+#: Largest normalized re-propagation error (:attr:`Verification.max_state_error`) of a
+#: verified solution (see the module docstring for what the shipped studies achieve).
+VERIFY_TOLERANCE = 1.0e-2
 
 
 @dataclass(frozen=True)
@@ -48,6 +61,9 @@ class Verification:
         The propagated states, and the controls as the collocation represents them, at the
         nodes and at equally spaced times inside every element (for path-constraint checks
         between the nodes).
+    tolerance : float
+        Largest ``max_state_error`` of a verified solution (default
+        :data:`VERIFY_TOLERANCE`).
     """
 
     max_state_error: float
@@ -55,14 +71,22 @@ class Verification:
     element_errors: np.ndarray
     propagated: Trajectory
     between_nodes: Trajectory | None = None
+    tolerance: float = VERIFY_TOLERANCE
 
     @property
     def max_element_error(self) -> float:
         return float(np.max(self.element_errors)) if self.element_errors.size else 0.0
 
+    @property
+    def verified(self) -> bool:
+        """``max_state_error <= tolerance`` (a NaN error is not verified)."""
+        return bool(self.max_state_error <= self.tolerance)
+
     def __repr__(self) -> str:  # the propagated trajectories are arrays: summarized
+        verdict = "verified" if self.verified else "NOT verified"
         return (
-            f"Verification(max state error {self.max_state_error:.3g}, max element error "
+            f"Verification({verdict}: max state error {self.max_state_error:.3g} "
+            f"(tolerance {self.tolerance:.3g}), max element error "
             f"{self.max_element_error:.3g}, {len(self.element_errors)} elements)"
         )
 
@@ -118,18 +142,24 @@ def verify(
     rtol: float = 1e-10,
     atol_scale: float = 1e-12,
     points_between_nodes: int = 8,
+    tolerance: float = VERIFY_TOLERANCE,
 ) -> Verification:
     """Re-propagate ``trajectory``'s control from its initial state and compare.
 
     The propagation is also sampled at ``points_between_nodes`` equally spaced times inside
     every element (:attr:`Verification.between_nodes`), where path constraints are checked
-    beyond the collocation nodes.
+    beyond the collocation nodes. ``tolerance`` (in (0, 1]) decides
+    :attr:`Verification.verified`.
     """
+    require_range("verify tolerance", tolerance, 1e-14, 1.0)
     if isinstance(trajectory, PhasedTrajectory):
-        return _verify_phases(trajectory, vehicle, planet, rtol, atol_scale, points_between_nodes)
-    if trajectory.element_boundaries is None:
+        check = _verify_phases(trajectory, vehicle, planet, rtol, atol_scale, points_between_nodes)
+    elif trajectory.element_boundaries is None:
         raise InputError("verify() needs a collocation trajectory (with element boundaries)")
-    return _Repropagation(trajectory, vehicle, planet, rtol, atol_scale).run(points_between_nodes)
+    else:
+        propagation = _Repropagation(trajectory, vehicle, planet, rtol, atol_scale)
+        check = propagation.run(points_between_nodes)
+    return replace(check, tolerance=float(tolerance))
 
 
 def _verify_phases(trajectory, vehicle, planet, rtol, atol_scale, points) -> Verification:

@@ -24,6 +24,7 @@ disk and a stored step whose key matches is loaded instead of solved.
 from __future__ import annotations
 
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
@@ -32,8 +33,8 @@ from hgvmodel.continuation.model_pool import ModelPool
 from hgvmodel.continuation.outcome import StepKind, StepOutcome, StepStatus
 from hgvmodel.continuation.retry import Attempt, RetryPolicy, solve_with_retries
 from hgvmodel.continuation.steps import Propagate, Solve, Step
-from hgvmodel.continuation.store import StepStore, step_key
-from hgvmodel.errors import InputError
+from hgvmodel.continuation.store import StepStore, solve_subject, step_key
+from hgvmodel.errors import FingerprintError, InputError, UnresumableStepWarning
 from hgvmodel.problem import GlideProblem
 from hgvmodel.solver import SolverOptions, solve
 from hgvmodel.transcription import trajectory_from_model
@@ -59,7 +60,7 @@ class ContinuationManager:
     outcomes: list[StepOutcome] = field(default_factory=list)
     retry: RetryPolicy = field(default_factory=RetryPolicy)
     store: StepStore | None = None
-    keys: dict[str, str] = field(default_factory=dict)
+    keys: dict[str, str | None] = field(default_factory=dict)  # None: not resumable
     keep_models: bool = False
     models: ModelPool = field(init=False, repr=False)
 
@@ -124,12 +125,7 @@ class ContinuationManager:
     def _outcome(self, step, index, number, seed, take_seed_model, started, label) -> StepOutcome:
         """The stored outcome of ``step`` if its key matches, else a new one (then stored)."""
         problem = step.problem_after(seed) if isinstance(step, Solve) else None
-        options = (step.solver or self.solver) if isinstance(step, Solve) else None
-        key = step_key(
-            repr(problem) if problem else repr(step),
-            self.keys.get(seed.name, "") if seed else "",
-            options,
-        )
+        key = self._key(step, problem, seed)
         self.keys[step.name] = key
         if self.store is not None:
             stored = self.store.load_outcome(index, step, seed, problem, key)
@@ -146,6 +142,28 @@ class ContinuationManager:
         if self.store is not None:
             self.store.save(index, outcome, key)
         return outcome
+
+    def _key(self, step: Step, problem: GlideProblem | None, seed: StepOutcome | None):
+        """The step's store key, or ``None`` (with an :class:`UnresumableStepWarning`) if its
+        configuration or its seed's cannot be fingerprinted: then it is solved on every run
+        and not stored."""
+        seed_key = self.keys.get(seed.name, "") if seed is not None else ""
+        if seed_key is None:
+            reason = f"its seed step '{seed.name}' is not"
+        else:
+            options = (step.solver or self.solver) if isinstance(step, Solve) else None
+            subject = solve_subject(problem, step.refine) if isinstance(step, Solve) else step
+            try:
+                return step_key(subject, seed_key, options)
+            except FingerprintError as error:
+                reason = f"its configuration has no stable fingerprint: {error}"
+        warnings.warn(
+            f"step '{step.name}' is not resumable ({reason}); it is solved on every run and "
+            "not stored",
+            UnresumableStepWarning,
+            stacklevel=4,
+        )
+        return None
 
     def _propagate(self, index: int, number: int, step: Propagate, started: float) -> StepOutcome:
         trajectory = propagate(

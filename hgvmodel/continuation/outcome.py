@@ -91,3 +91,18 @@ class StepOutcome:
     def status_text(self) -> str:
         """The status as the summary shows it (with the reason of a skip)."""
         return f"{self.status}: {self.message}" if self.message else str(self.status)
+
+    def __repr__(self) -> str:  # trajectory, model and multipliers: summarized, not dumped
+        parts = [f"step {self.number} '{self.name}'", f"{self.kind}: {self.status_text}"]
+        if self.solve is not None:
+            parts.append(f"{self.solve.iterations} iterations")
+        parts.append(f"{self.wall_time_s:.3g} s")
+        if self.trajectory is not None:
+            parts.append(f"{len(self.trajectory.time)} nodes")
+        if self.model_origin is not None:
+            parts.append(f"model {self.model_origin}")
+        if self.seed:
+            parts.append(f"seed '{self.seed}'")
+        if self.resumed:
+            parts.append("resumed")
+        return f"StepOutcome({', '.join(parts)})"

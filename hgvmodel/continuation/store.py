@@ -2,11 +2,16 @@
 
 Each finished step is written atomically to ``<folder>/<NN>_<name>/solution.json`` with its
 full solution: trajectory, solver outcome and multipliers (for warm starts of later steps).
-A step's *key* hashes everything its result depends on: the step's problem (or propagation
-settings), the solver options, its seed step's key and the hgvmodel version. A stored step is
-reused only if its key matches, so a changed configuration invalidates exactly the steps it
-affects (and, through the seed keys, every step downstream). A truncated or corrupted file
-(bad JSON, wrong checksum, inconsistent arrays) is reported and the step is recomputed.
+A step's *key* is a content fingerprint (:mod:`hgvmodel.fingerprint`) of everything its
+result depends on: the step's problem and mesh-refinement settings (or propagation settings),
+the solver options, its seed step's key and the hgvmodel version -- and, through the
+fingerprint, the code of every plugin involved (distribution, version, source hash), whether
+given as an object or named (``objective="heat_load"``, ``HeatRateLimit(model="chapman")``).
+A stored step is reused only if its key matches, so a changed configuration or an edited
+plugin invalidates exactly the steps it affects (and, through the seed keys, every step
+downstream). A step whose configuration cannot be fingerprinted has no key (``None``): it is
+neither loaded nor stored. A truncated or corrupted file (bad JSON, wrong checksum,
+inconsistent arrays) is reported and the step is recomputed.
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ import hashlib
 import json
 import re
 import warnings
-from dataclasses import asdict, replace
+from dataclasses import asdict, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +29,7 @@ from hgvmodel import __version__
 from hgvmodel.continuation.outcome import ModelOrigin, StepKind, StepOutcome, parse_status
 from hgvmodel.continuation.steps import Step
 from hgvmodel.errors import StoredStepWarning
+from hgvmodel.fingerprint import fingerprint
 from hgvmodel.problem import GlideProblem
 from hgvmodel.solver import Multipliers, SolveResult, SolveStatus
 from hgvmodel.storage import atomic_write_text
@@ -32,18 +38,25 @@ from hgvmodel.trajectory import PhasedTrajectory, Trajectory
 FORMAT = 2  # 2: path-constraint rows live in a block per constraint (multiplier names)
 
 
-def step_key(description: str, seed_key: str, solver_options: object) -> str:
-    text = json.dumps(
+def step_key(subject: object, seed_key: str, solver_options: object) -> str:
+    """The key of a result computed from ``subject`` (a :class:`Propagate` step, or
+    :func:`solve_subject`), seeded by the result keyed ``seed_key`` ("" for none), with
+    ``solver_options``. The same in every process; raises
+    :class:`~hgvmodel.errors.FingerprintError` if ``subject`` cannot be fingerprinted."""
+    return fingerprint(
         {
             "format": FORMAT,
             "version": __version__,
-            "step": description,
+            "step": subject,
             "seed": seed_key,
-            "solver": repr(solver_options),
-        },
-        sort_keys=True,
+            "solver": solver_options,
+        }
     )
-    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def solve_subject(problem: GlideProblem, refine: object = None) -> dict:
+    """What a solve step's result depends on besides its seed and solver options."""
+    return {"problem": problem, "refine": refine}
 
 
 def folder_name(index: int, name: str) -> str:
@@ -95,7 +108,9 @@ def _trajectory(payload: dict) -> Trajectory:
 def _solve_payload(result: SolveResult | None) -> dict | None:
     if result is None:
         return None
-    data = asdict(result)
+    data = {item.name: getattr(result, item.name) for item in fields(result)}
+    del data["verification"]  # the re-propagated trajectories: recomputed, not stored
+    data["multipliers"] = asdict(result.multipliers) if result.multipliers is not None else None
     data["status"] = result.status.value
     return data
 
@@ -150,8 +165,11 @@ class StepStore:
     def path(self, index: int, name: str) -> Path:
         return self.step_folder(index, name) / "solution.json"
 
-    def save(self, index: int, outcome: StepOutcome, key: str) -> Path:
-        """Write ``outcome`` (status, wall time, trajectory, solve result ...) atomically."""
+    def save(self, index: int, outcome: StepOutcome, key: str | None) -> Path | None:
+        """Write ``outcome`` (status, wall time, trajectory, solve result ...) atomically;
+        nothing for a step without a key (not resumable)."""
+        if key is None:
+            return None
         return atomic_write_text(self.path(index, outcome.name), encode_outcome(outcome, key))
 
     def save_document(self, index: int, name: str, document: str) -> Path:
@@ -164,7 +182,7 @@ class StepStore:
         step: Step,
         seed: StepOutcome | None,
         problem: GlideProblem | None,
-        key: str,
+        key: str | None,
     ) -> StepOutcome | None:
         """Step ``step``'s stored outcome if present, intact and computed with ``key``."""
         record = self.load(index, step.name, key)
@@ -201,10 +219,11 @@ class StepStore:
             refinement_status=record.get("refinement_status", ""),
         )
 
-    def load(self, index: int, name: str, key: str) -> dict | None:
-        """The stored record of step ``name`` if present, intact and computed with ``key``."""
+    def load(self, index: int, name: str, key: str | None) -> dict | None:
+        """The stored record of step ``name`` if present, intact and computed with ``key``
+        (never for ``key=None``: a step that is not resumable)."""
         path = self.path(index, name)
-        if self.fresh or not path.exists():
+        if self.fresh or key is None or not path.exists():
             return None
         try:
             document = json.loads(path.read_text())

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 
 class SolveStatus(enum.StrEnum):
@@ -65,6 +65,13 @@ class SolveResult:
     nlp_reused: bool = False  # solved on the NLP of the model this one was cloned from
     # ``objective`` is the problem's (scaled) objective at the solution, without any
     # control-smoothing term (see GlideProblem.control_smoothing)
+    #: re-propagation within tolerance (set by ``hgvmodel.solve``, i.e.
+    #: :func:`hgvmodel.analysis.verified_solve.solve_and_verify`); ``None``: not checked
+    verified: bool | None = None
+    #: its normalized re-propagation error (``None``: not checked)
+    verify_max_state_error: float | None = None
+    #: the :class:`~hgvmodel.analysis.verification.Verification` itself (not stored)
+    verification: object | None = field(default=None, repr=False, compare=False)
 
     @property
     def converged(self) -> bool:
@@ -85,8 +92,12 @@ class SolveResult:
             if self.multipliers is None
             else f"{len(self.multipliers.constraints)} constraint multipliers"
         )
+        check = ""
+        if self.verified is not None:
+            verdict = "verified" if self.verified else "NOT verified"
+            check = f", {verdict} (re-propagation error {self.verify_max_state_error:.3g})"
         return (
             f"SolveResult({self.status.value}, {self.iterations} iterations, "
             f"objective {self.objective:.10g}, {self.wall_time_s:.3g} s, "
-            f"warm start {self.warm_started}, {duals})"
+            f"warm start {self.warm_started}, {duals}{check})"
         )

@@ -51,10 +51,33 @@ class StudyResult:
 
     @property
     def succeeded(self) -> bool:
+        """Every step converged (or propagated)."""
         return all(outcome.converged for outcome in self.outcomes)
+
+    @property
+    def unverified(self) -> list[str]:
+        """The solved steps whose re-propagation error exceeds the tolerance
+        (:attr:`Verification.verified` false), in step order."""
+        return [
+            outcome.name
+            for outcome in self.outcomes
+            if outcome.name in self.verifications and not self.verifications[outcome.name].verified
+        ]
+
+    @property
+    def verified(self) -> bool:
+        """Every solved step re-propagates within the tolerance."""
+        return not self.unverified
 
     def outcome(self, name: str) -> StepOutcome:
         return next(outcome for outcome in self.outcomes if outcome.name == name)
+
+    def __repr__(self) -> str:  # tables and trajectories: counted, not dumped
+        converged = sum(outcome.converged for outcome in self.outcomes)
+        return (
+            f"StudyResult('{self.study.name}': {len(self.outcomes)} steps, {converged} "
+            f"converged, {len(self.unverified)} unverified, {len(self.tables)} tables)"
+        )
 
 
 def select_steps(steps: tuple[Step, ...], selection: str | None) -> tuple[Step, ...]:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from hgvmodel.analysis.verification import VERIFY_TOLERANCE
 from hgvmodel.continuation.store import StepStore, folder_name
 from hgvmodel.storage import atomic_write_csv, atomic_write_json
 from hgvmodel.study.definition import StudyResult
@@ -148,6 +149,7 @@ def manifest(
                 "attempts": outcome.attempts,
                 "iterations": outcome.solve.iterations if outcome.solve else 0,
                 "wall_time_s": outcome.wall_time_s,
+                "verified": _verified(result, outcome.name),
                 "problem": repr(outcome.problem) if outcome.problem else None,
             }
             for outcome in result.outcomes
@@ -155,7 +157,14 @@ def manifest(
         "versions": _versions(),
         "timings_s": result.timings,
         "succeeded": result.succeeded,
+        "verify_tolerance": VERIFY_TOLERANCE,
+        "unverified": result.unverified,
     }
+
+
+def _verified(result: StudyResult, name: str) -> bool | None:
+    check = result.verifications.get(name)
+    return None if check is None else check.verified
 
 
 def merged_summary(path: Path, summary: pd.DataFrame, positions: dict[str, int]) -> pd.DataFrame:

@@ -15,16 +15,24 @@ Output layout of ``run_study(study, out)``::
 from __future__ import annotations
 
 import time
+import warnings
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 
 import pandas as pd
 
+from hgvmodel import __version__
 from hgvmodel.analysis.results import phase_vehicles, summary_row, trajectory_frame
 from hgvmodel.analysis.verification import Verification, verify
 from hgvmodel.continuation import ContinuationManager, Step, StepKind, StepOutcome
-from hgvmodel.continuation.store import StepStore, step_key
+from hgvmodel.continuation.store import StepStore
+from hgvmodel.errors import (
+    FingerprintError,
+    UnresumableStepWarning,
+    UnverifiedSolutionWarning,
+)
+from hgvmodel.fingerprint import fingerprint, registered_plugins
 from hgvmodel.solver import SolverOptions
 from hgvmodel.storage import atomic_write_csv, atomic_write_json
 from hgvmodel.study.definition import Study, StudyResult, select_steps
@@ -58,7 +66,10 @@ def run_study(
     again; ``fresh=True`` recomputes everything. The step tables and the summary are written
     before the analyses, figures and report run, so a fault in those loses no solved step.
     ``max_solve_seconds`` is each step's wall-clock budget, its retries included (recorded
-    in the manifest). One run writes into ``out`` at a time (:class:`~.lock.FolderLock`): a
+    in the manifest). A converged step whose re-propagation error exceeds the tolerance
+    (:data:`~hgvmodel.analysis.verification.VERIFY_TOLERANCE`) is ``verified=False`` in the
+    summary and :attr:`StudyResult.unverified`, with an
+    :class:`~hgvmodel.errors.UnverifiedSolutionWarning`. One run writes into ``out`` at a time (:class:`~.lock.FolderLock`): a
     second fails at once with an :class:`~hgvmodel.errors.InputError`.
     """
     started = time.perf_counter()
@@ -80,6 +91,7 @@ def _run(
     solved = time.perf_counter()
     result = _post_process(study, outcomes)
     result.timings.update(solve_s=solved - started, post_processing_s=time.perf_counter() - solved)
+    _report_unverified(result, progress)
     if out is not None:
         write_steps(result, store)
         summary = result.summary
@@ -149,13 +161,13 @@ def _run_analyses(
     fresh: bool,
     progress: Callable[[str], None] | None,
 ) -> None:
-    """The study's analyses, or their stored tables when the steps and analyses are the same
-    as when they were stored."""
+    """The study's analyses, or their stored tables when the steps, the analyses' code and
+    every registered plugin are the same as when they were stored (:func:`analyses_key`)."""
     analyses = result.study.analyses
-    key = step_key(
-        repr([getattr(a, "__qualname__", repr(a)) for a in analyses]), repr(step_keys), None
-    )
-    cached = load_analyses(out, key) if out is not None and not fresh else None
+    key = analyses_key(analyses, step_keys)
+    if key is None and out is not None and progress is not None:
+        progress("analyses: not cached (a step or an analysis is not resumable, see warnings)")
+    cached = load_analyses(out, key) if out is not None and not fresh and key else None
     if cached is not None:
         result.tables.update(cached)
         if progress is not None:
@@ -165,8 +177,57 @@ def _run_analyses(
         if progress is not None:
             progress(f"analysis: {getattr(analysis, '__name__', analysis)}")
         result.tables.update(analysis(result))
-    if out is not None:
+    if out is not None and key is not None:
         store_analyses(out, key, result.tables)
+
+
+def analyses_key(analyses, step_keys: list[str | None]) -> str | None:
+    """The key of a study's analyses' tables: the analyses (their code, as fingerprinted
+    functions), the keys of the steps they read and every registered plugin (an analysis may
+    solve with any of them, and the tables hold every heating model's heat rate); ``None``
+    if a step is not resumable or an analysis cannot be fingerprinted (then the analyses run
+    every time and are not stored)."""
+    if any(key is None for key in step_keys):
+        return None
+    try:
+        return fingerprint(
+            {
+                "version": __version__,
+                "analyses": list(analyses),
+                "steps": list(step_keys),
+                "plugins": registered_plugins(),
+            }
+        )
+    except FingerprintError as error:
+        warnings.warn(
+            f"the study's analyses are not resumable ({error}); they run on every run",
+            UnresumableStepWarning,
+            stacklevel=3,
+        )
+        return None
+
+
+def unverified_text(result: StudyResult) -> str:
+    """``"name (error 5.1e-02)"`` for each unverified step, comma-separated."""
+    return ", ".join(
+        f"{name} (error {result.verifications[name].max_state_error:.2g})"
+        for name in result.unverified
+    )
+
+
+def _report_unverified(result: StudyResult, progress: Callable[[str], None] | None) -> None:
+    """An :class:`UnverifiedSolutionWarning` (and a progress line) naming every solved step
+    that does not re-propagate within the tolerance."""
+    if result.verified:
+        return
+    tolerance = result.verifications[result.unverified[0]].tolerance
+    message = (
+        f"{len(result.unverified)} converged step(s) do not re-propagate within the tolerance "
+        f"{tolerance:.2g} (column 'verified' of the summary): {unverified_text(result)}"
+    )
+    if progress is not None:
+        progress(f"warning: {message}")
+    warnings.warn(message, UnverifiedSolutionWarning, stacklevel=3)
 
 
 def _verify_outcome(arguments) -> Verification:

@@ -53,10 +53,11 @@ class PointStore(StepStore):
         record = {"key": result.key, "row": result.row}
         write_text(folder / ROW_FILE, json.dumps(record, default=_plain))
 
-    def stored_row(self, name: str, key: str) -> dict | None:
-        """The row of point ``name`` if it was stored with ``key`` (and not ``fresh``)."""
+    def stored_row(self, name: str, key: str | None) -> dict | None:
+        """The row of point ``name`` if it was stored with ``key`` (and not ``fresh``; never
+        for ``key=None``, a point that is not resumable)."""
         path = self.folder / name / ROW_FILE
-        if self.fresh or not path.exists():
+        if self.fresh or key is None or not path.exists():
             return None
         try:
             record = json.loads(path.read_text())

@@ -22,6 +22,7 @@ from __future__ import annotations
 import time
 import traceback
 import uuid
+import warnings
 from collections.abc import Callable
 from contextlib import ExitStack
 from dataclasses import dataclass, field
@@ -30,7 +31,8 @@ from pathlib import Path
 import pandas as pd
 
 from hgvmodel.continuation import Solve
-from hgvmodel.continuation.store import step_key
+from hgvmodel.continuation.store import solve_subject, step_key
+from hgvmodel.errors import FingerprintError, UnresumableStepWarning
 from hgvmodel.study.lock import FolderLock
 from hgvmodel.sweep.base import Base, plan, resolve
 from hgvmodel.sweep.cluster import check_cluster_arguments, dask_client
@@ -64,6 +66,8 @@ class SweepResult:
     #: point -> CPU time of its worker process while in the task, solved points
     task_cpu_seconds: dict[str, float] = field(default_factory=dict)
     out: Path | None = None
+    #: converged points whose re-propagation error exceeds the tolerance (``verified`` false)
+    unverified: list[str] = field(default_factory=list)
     #: without ``out``: point -> its trajectory table (Parquet bytes), solved points
     _trajectories: dict[str, bytes] = field(default_factory=dict, repr=False)
 
@@ -146,6 +150,7 @@ def run_sweep(
         solve_seconds=run.solve_seconds,
         task_cpu_seconds=run.task_cpu_seconds,
         out=Path(out) if out is not None else None,
+        unverified=[p.name for p in points if run.rows[p.index].get("verified") is False],
         _trajectories=run.trajectories,
     )
     timings["total_s"] = time.perf_counter() - started
@@ -162,7 +167,17 @@ def point_keys(points: list[Point], base: Base) -> dict[int, str]:
     keys, previous = {}, {}
     for point in sorted(points, key=lambda p: (p.chain, p.position)):
         seed_key = previous.get(point.chain, base.seed_key if base.seed is not None else "")
-        keys[point.index] = step_key(repr(point.problem), seed_key, base.solver)
+        keys[point.index] = None  # not resumable: its seed is not, or it has no fingerprint
+        if seed_key is not None:
+            try:
+                keys[point.index] = step_key(solve_subject(point.problem), seed_key, base.solver)
+            except FingerprintError as error:
+                warnings.warn(
+                    f"sweep point {point.name} is not resumable ({error}); it is solved on "
+                    "every run and not stored",
+                    UnresumableStepWarning,
+                    stacklevel=2,
+                )
         previous[point.chain] = keys[point.index]
     return keys
 
@@ -344,6 +359,8 @@ def _final_line(result: SweepResult) -> str:
     if result.failed:
         line += f"; not converged: {', '.join(result.failed[:10])}"
         line += " ..." if len(result.failed) > 10 else ""
+    if result.unverified:
+        line += f"; {len(result.unverified)} not verified by re-propagation"
     for error in result.errors:
         line += f"\n  {error}"
     return line
@@ -368,6 +385,7 @@ def _manifest(result: SweepResult, run: _Run, cluster: dict) -> dict:
         "tasks": len(run.tasks),
         "reused": result.reused,
         "failed": result.failed,
+        "unverified": result.unverified,
         "errors": result.errors,
         "tracebacks": run.tracebacks,
         "cluster": cluster,

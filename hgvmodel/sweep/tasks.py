@@ -36,7 +36,7 @@ class PointTask:
     name: str
     values: Mapping[str, object]
     problem: GlideProblem
-    key: str
+    key: str | None  # None: not resumable
     chain: int
     position: int
 
@@ -48,7 +48,7 @@ class ChainTask:
     whose store key is ``seed_key``."""
 
     points: tuple[PointTask, ...]
-    seed_key: str
+    seed_key: str | None
     solver: SolverOptions
     retry: RetryPolicy
     summary_columns: Callable[[StepOutcome], Mapping[str, object]] | None = None
@@ -138,7 +138,7 @@ def run_chain(task: ChainTask, seed: StepOutcome | None = None) -> list[PointRes
                     f"sweep point {point.name}: this worker's store key differs from the "
                     "client's; run the same hgvmodel version on the client and every worker"
                 )
-            document = encode_outcome(outcome, key)
+            document = encode_outcome(outcome, key) if key is not None else None
         row, frame = point_row(point, outcome, task.summary_columns)
         results.append(
             PointResult(
