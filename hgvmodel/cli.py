@@ -160,7 +160,9 @@ def _sweep(arguments) -> int:
     )
     print(f"wrote {out / 'sweep.parquet'}, {out / 'sweep.csv'} ({len(result.table)} points)")
     unverified = ", ".join(result.unverified[:20]) + (" ..." if len(result.unverified) > 20 else "")
-    code = _unverified_exit(unverified, arguments.accept_unverified, f"{len(result.unverified)} point(s)")
+    code = _unverified_exit(
+        unverified, arguments.accept_unverified, f"{len(result.unverified)} point(s)"
+    )
     if not result.succeeded:
         print(
             f"error: {len(result.failed)} of {len(result.points)} points did not converge "

@@ -214,7 +214,9 @@ class _Canonical:
         else:
             state = self._reduced(value, where)
         if isinstance(state, dict) and all(isinstance(name, str) for name in state):
-            attributes = [[name, self.value(item, f"{where}.{name}")] for name, item in state.items()]
+            attributes = [
+                [name, self.value(item, f"{where}.{name}")] for name, item in state.items()
+            ]
             return {"object": self.class_key(cls), "attributes": sorted(attributes)}
         return {"object": self.class_key(cls), "state": self.value(state, where)}
 
@@ -260,7 +262,9 @@ class _Canonical:
         """A code object's instructions and constants, and the plain values of the globals it
         reads (for code whose module source cannot be read)."""
         constants = [
-            self.code(c, namespace, where) if isinstance(c, types.CodeType) else self.value(c, where)
+            self.code(c, namespace, where)
+            if isinstance(c, types.CodeType)
+            else self.value(c, where)
             for c in code.co_consts
         ]
         plain = {

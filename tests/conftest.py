@@ -80,8 +80,12 @@ class PluginPackages:
         self.build_root = build_root
         self.installed: list[str] = []
 
-    def install(self, folder: str) -> str:
-        """pip-install ``tests/plugin_packages/<folder>``; returns its distribution name."""
+    def install(self, folder: str, edits: dict[str, tuple[str, str]] | None = None) -> str:
+        """pip-install ``tests/plugin_packages/<folder>``; returns its distribution name.
+
+        ``edits`` maps a file of the package (path relative to ``folder``) to ``(old, new)``:
+        the copy that is installed has ``old`` replaced by ``new`` there (a researcher editing
+        a plugin and reinstalling it; an installed version is replaced)."""
         distribution = TEST_DISTRIBUTIONS[folder]
         # build from a copy: setuptools writes build/ and *.egg-info next to the sources
         source = self.build_root / folder
@@ -91,11 +95,16 @@ class PluginPackages:
             source,
             ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"),
         )
+        for name, (old, new) in (edits or {}).items():
+            text = (source / name).read_text()
+            assert old in text, f"{old!r} is not in {name}"
+            (source / name).write_text(text.replace(old, new))
         # Offline when the interpreter can build wheels itself (the normal case); otherwise
         # pip fetches setuptools into an isolated build environment.
         isolation = ["--no-build-isolation"] if _builds_wheels_offline() else []
-        _pip("install", "--no-deps", *isolation, str(source))
-        self.installed.append(distribution)
+        _pip("install", "--no-deps", "--force-reinstall", *isolation, str(source))
+        if distribution not in self.installed:
+            self.installed.append(distribution)
         clear_registry_caches()
         return distribution
 

@@ -23,7 +23,7 @@ from hgvmodel.analysis import verification
 from hgvmodel.analysis.verification import VERIFY_TOLERANCE
 from hgvmodel.errors import InputError, UnverifiedSolutionWarning
 from hgvmodel.phases import is_multi_phase
-from hgvmodel.solver import Multipliers, SolverOptions, SolveResult
+from hgvmodel.solver import Multipliers, SolveResult, SolverOptions
 from hgvmodel.solver import solve as solve_unverified
 from hgvmodel.transcription import trajectory_from_model
 from hgvmodel.validation import require_range

@@ -69,8 +69,9 @@ def run_study(
     in the manifest). A converged step whose re-propagation error exceeds the tolerance
     (:data:`~hgvmodel.analysis.verification.VERIFY_TOLERANCE`) is ``verified=False`` in the
     summary and :attr:`StudyResult.unverified`, with an
-    :class:`~hgvmodel.errors.UnverifiedSolutionWarning`. One run writes into ``out`` at a time (:class:`~.lock.FolderLock`): a
-    second fails at once with an :class:`~hgvmodel.errors.InputError`.
+    :class:`~hgvmodel.errors.UnverifiedSolutionWarning`. One run writes into ``out`` at a
+    time (:class:`~.lock.FolderLock`): a second fails at once with an
+    :class:`~hgvmodel.errors.InputError`.
     """
     started = time.perf_counter()
     solver, selected = _with_solve_cap(study, select_steps(study.steps, steps), max_solve_seconds)
