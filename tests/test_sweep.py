@@ -165,7 +165,10 @@ def test_the_command_line_writes_a_study_summary_s_columns(tmp_path, capsys):
         "options = { case = 'unconstrained', elements = 8 }\n"
         f'[[parameter]]\npath = "vehicle.mass_kg"\nvalues = [{shuttle.SHUTTLE.mass_kg!r}]\n'
     )
-    assert main(["sweep", str(spec), "--out", str(tmp_path / "out"), "--workers", "1"]) == 0
+    # 8 x 3 re-propagates to 1.5e-2, above the tolerance (tests/test_verified_solve.py): the
+    # columns are the subject here, so the unverified point is accepted
+    command = ["sweep", str(spec), "--out", str(tmp_path / "out"), "--workers", "1"]
+    assert main([*command, "--accept-unverified"]) == 0
     assert "1/1 points converged" in capsys.readouterr().out
     table = pd.read_parquet(tmp_path / "out" / "sweep.parquet")
     study = run_study(shuttle.study("unconstrained", elements=8), figures=False, progress=None)
