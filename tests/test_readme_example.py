@@ -18,9 +18,14 @@ def test_the_readme_python_example_solves_and_verifies(capsys):
     assert block is not None, "README.md lost its Python API example"
     namespace: dict = {}
     exec(compile(block.group(1), str(README), "exec"), namespace)
-    assert namespace["result"].converged, namespace["result"].message
-    printed_error = float(capsys.readouterr().out.strip().splitlines()[-1])
+    result = namespace["result"]
+    assert result.converged, result.message
+    printed = capsys.readouterr().out.strip().splitlines()
+    printed_error = float(printed[-1])
     assert 0.0 <= printed_error < 1e-4  # the collocation solution re-propagates
+    # hgvmodel.solve re-propagated it already, and says so in its one-line repr
+    assert result.verified is True and result.verify_max_state_error == printed_error
+    assert printed[-2].startswith("SolveResult(optimal, ") and "verified (re-prop" in printed[-2]
     problem, trajectory = namespace["problem"], namespace["trajectory"]
     (limit,) = problem.path_constraints
     rates = limit.values(trajectory, problem.vehicle, problem.planet)

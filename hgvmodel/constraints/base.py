@@ -45,7 +45,8 @@ class PathConstraint(ABC):
     """``lower <= g(state, controls) <= upper`` at every node (SI units, see :attr:`unit`).
 
     Subclasses are frozen, keyword-only dataclasses (their fields are the constraint's
-    settings; a problem's step key hashes their ``repr``).
+    settings; a problem's step key fingerprints them and the class's source,
+    :mod:`hgvmodel.fingerprint`).
     """
 
     #: What is constrained, e.g. ``"heat_rate"``; also the default :attr:`name`.

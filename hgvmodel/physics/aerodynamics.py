@@ -25,8 +25,8 @@ class AerodynamicModel(ABC):
     ``xp`` namespace only). The class attributes say what it depends on:
     ``uses_angle_of_attack`` makes angle of attack a control of the problem; ``uses_mach`` and
     ``uses_altitude`` make the equations of motion pass the Mach number (from the atmosphere's
-    speed of sound) and the altitude [m]. Make a subclass a frozen dataclass: its ``repr`` is
-    part of a stored step's key.
+    speed of sound) and the altitude [m]. Make a subclass a frozen dataclass: its fields (and
+    its module's source) are part of a stored step's key (:mod:`hgvmodel.fingerprint`).
     """
 
     description: ClassVar[str] = ""

@@ -28,7 +28,8 @@ class Atmosphere(ABC):
     Subclasses implement :meth:`density` and :meth:`temperature` with operators or the ``xp``
     namespace only; :meth:`pressure`, :meth:`speed_of_sound` and :meth:`mach` follow (ideal
     gas). Class attributes carry the metadata ``hgv plugins`` shows. Make a subclass a frozen
-    dataclass: its ``repr`` is part of a stored step's key.
+    dataclass: its fields (and its module's source) are part of a stored step's key
+    (:mod:`hgvmodel.fingerprint`).
     """
 
     description: ClassVar[str] = ""
