@@ -176,3 +176,22 @@ def test_hgv_sweep_exits_1_for_an_unverified_point_unless_accepted(tmp_path, cap
     # the stored point is reused and still reported; accepted, the exit code is 0
     assert main(["sweep", str(spec), "--out", str(out), "--accept-unverified"]) == 0
     assert "(accepted): p00000" in capsys.readouterr().out
+
+
+def test_a_sweep_result_prints_short():
+    from types import SimpleNamespace
+
+    from hgvmodel.sweep.runner import SweepResult
+
+    result = SweepResult(
+        sweep=SimpleNamespace(name="masses"),
+        points=[object()] * 3,
+        table=pd.DataFrame({"x": range(3000)}),
+        failed=["p00002"],
+        errors=[],
+        reused=1,
+        unverified=["p00001"],
+    )
+    assert repr(result) == (
+        "SweepResult('masses': 3 points, 2 converged, 1 unverified, 1 reused, 0 task failures)"
+    )

@@ -75,6 +75,14 @@ class SweepResult:
     def succeeded(self) -> bool:
         return not self.failed and not self.errors
 
+    def __repr__(self) -> str:  # the table and the trajectories: counted, not dumped
+        total = len(self.points)
+        return (
+            f"SweepResult('{self.sweep.name}': {total} points, {total - len(self.failed)} "
+            f"converged, {len(self.unverified)} unverified, {self.reused} reused, "
+            f"{len(self.errors)} task failures)"
+        )
+
     def trajectory(self, point: str) -> pd.DataFrame | None:
         """The trajectory table of ``point`` (e.g. ``"p00003"``; display units, as a study's
         ``trajectory.csv``): read from ``OUT/points``, or kept in memory without ``out``."""
