@@ -228,7 +228,7 @@ def _report_unverified(result: StudyResult, progress: Callable[[str], None] | No
     )
     if progress is not None:
         progress(f"warning: {message}")
-    warnings.warn(message, UnverifiedSolutionWarning, stacklevel=3)
+    warnings.warn(message, UnverifiedSolutionWarning, stacklevel=4)  # run_study's caller
 
 
 def _verify_outcome(arguments) -> Verification:
