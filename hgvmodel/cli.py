@@ -159,7 +159,13 @@ def _sweep(arguments) -> int:
         sweep, out, scheduler=arguments.scheduler, workers=arguments.workers, fresh=arguments.fresh
     )
     print(f"wrote {out / 'sweep.parquet'}, {out / 'sweep.csv'} ({len(result.table)} points)")
-    unverified = ", ".join(result.unverified[:20]) + (" ..." if len(result.unverified) > 20 else "")
+    errors = {}
+    if result.unverified:  # then the table has the column
+        table = result.table
+        errors = dict(zip(table["point"], table["verify_max_state_error"], strict=True))
+    unverified = ", ".join(
+        f"{point} (error {errors.get(point, float('nan')):.2g})" for point in result.unverified[:20]
+    ) + (" ..." if len(result.unverified) > 20 else "")
     code = _unverified_exit(
         unverified, arguments.accept_unverified, f"{len(result.unverified)} point(s)"
     )

@@ -169,7 +169,8 @@ def test_hgv_sweep_exits_1_for_an_unverified_point_unless_accepted(tmp_path, cap
     out = tmp_path / "out"
     assert main(["sweep", str(spec), "--out", str(out), "--workers", "1"]) == 1
     error = capsys.readouterr().err
-    assert "error: 1 point(s) not verified by re-propagation" in error and "p00000" in error
+    assert "error: 1 point(s) not verified by re-propagation" in error
+    assert "p00000 (error 0.03" in error
     table = pd.read_csv(out / "sweep.csv")
     assert table["verified"].tolist() == [False] and table["verify_max_state_error"][0] > 0.02
     assert json.loads((out / "sweep.json").read_text())["unverified"] == ["p00000"]
