@@ -86,7 +86,8 @@ def read_parquet_bytes(data: bytes) -> pd.DataFrame:
 
 
 class KeyMismatchError(RuntimeError):
-    """A worker computes other store keys than the client: another hgvmodel version."""
+    """A worker computes other store keys than the client: another hgvmodel version, or other
+    plugin code."""
 
 
 def lead_columns(point: PointTask) -> dict:
@@ -136,7 +137,8 @@ def run_chain(task: ChainTask, seed: StepOutcome | None = None) -> list[PointRes
             if key != point.key:
                 raise KeyMismatchError(
                     f"sweep point {point.name}: this worker's store key differs from the "
-                    "client's; run the same hgvmodel version on the client and every worker"
+                    "client's; run the same hgvmodel version (and the same plugin packages, "
+                    "whose sources the key hashes) on the client and every worker"
                 )
             document = encode_outcome(outcome, key) if key is not None else None
         row, frame = point_row(point, outcome, task.summary_columns)
