@@ -74,8 +74,10 @@ ZONES_DEG = (("z1", -0.3, 21.0, 150.0), ("z2", -1.0, 33.0, 120.0))
 PHASE_NAMES = ("leg_1", "leg_2", "leg_3")
 
 DIRECT_ELEMENTS = 60
-ELEMENTS = 20
-FINE_ELEMENTS = 40
+#: Elements per phase (3 Radau points each). Measured, re-propagation error of step 7 (both
+#: zones at full size): 20 -> 1.24e-2 (above the 1e-2 verification tolerance), 25 -> 1.9e-3.
+ELEMENTS = 25
+FINE_ELEMENTS = 50
 WAYPOINT_RADII_KM = (300.0, 150.0, 50.0, 10.0)
 ZONE_SCALES = (0.5, 1.0)
 #: The CAV-H study's IPOPT settings, with at most 500 iterations: every step that converges
@@ -361,15 +363,15 @@ def table_lines(table: pd.DataFrame) -> list[str]:
     return [markdown_table(shown, formats, headers)]
 
 
-def cross_check_lines(table: pd.DataFrame) -> list[str]:
-    """The finer mesh's final speed against the mission's."""
+def cross_check_lines(table: pd.DataFrame, elements: int = ELEMENTS) -> list[str]:
+    """The finer mesh's (``2 elements`` per phase) final speed against the mission's."""
     speeds = table.set_index("name").get("final_speed_m_s", pd.Series(dtype=float))
     coarse, fine = speeds.get(EXACT, math.nan), speeds.get(FINE, math.nan)
     if not (math.isfinite(coarse) and math.isfinite(fine)):
         return ["Mesh cross-check: not available (a step did not converge)."]
     return [
-        f"Mesh cross-check: {FINE_ELEMENTS} elements per phase give a final speed of "
-        f"{fine:.3f} m/s against {coarse:.3f} m/s on {ELEMENTS} "
+        f"Mesh cross-check: {2 * elements} elements per phase give a final speed of "
+        f"{fine:.3f} m/s against {coarse:.3f} m/s on {elements} "
         f"(difference {fine - coarse:+.3g} m/s, {(fine - coarse) / coarse:+.2e} relative)."
     ]
 
@@ -397,7 +399,7 @@ def report(result, out) -> Path:
         "",
         *table_lines(table),
         "",
-        *cross_check_lines(table),
+        *cross_check_lines(table, result.study.configuration["elements_per_phase"]),
         "",
     ]
     path = Path(out) / "report.md"
