@@ -10,15 +10,21 @@
 A study resumes by default: finished steps stored in OUT/steps are loaded when their
 configuration is unchanged; a sweep likewise reuses the points stored in OUT/points.
 
-Bad input exits with code 2 and a one-line message (no traceback); a study with a step that
-did not converge, or a sweep with a point that did not, exits with code 1 after writing what
-it has.
+Bad input exits with code 2 and a one-line message (no traceback): an unusable ``--out``
+too (a file, a path under a file, ``/proc/...``, a read-only file system, ``""``), before
+anything is solved. A study with a step that did not converge, or a sweep with a point that
+did not, exits with code 1 after writing what it has; so does a full disk (one line naming
+the file: rerun the same command once space is freed). SIGINT (Ctrl-C) or SIGTERM stops the
+run after the step in flight is stored (a second one: at once), says how to resume and
+exits with code 130 or 143.
 """
 
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 
@@ -92,10 +98,10 @@ def _study(arguments) -> int:
         raise InputError(
             f"study '{arguments.name}' does not take {sorted(options)}: {error}"
         ) from None
-    out = Path(arguments.out)
+    out = Path(_out(arguments))
     result = run_study(
         study,
-        out,
+        arguments.out,
         steps=arguments.steps,
         figures=not arguments.no_figures,
         fresh=arguments.fresh,
@@ -125,12 +131,19 @@ def _study(arguments) -> int:
 
 
 def _sweep(arguments) -> int:
+    from hgvmodel.errors import InputError
     from hgvmodel.sweep import load_sweep, run_sweep
 
+    out = Path(_out(arguments))
+    if arguments.scheduler is not None and not arguments.scheduler.strip():
+        raise InputError("--scheduler must be an address like tcp://host:8786, got ''")
     sweep = load_sweep(Path(arguments.spec))
-    out = Path(arguments.out)
     result = run_sweep(
-        sweep, out, scheduler=arguments.scheduler, workers=arguments.workers, fresh=arguments.fresh
+        sweep,
+        arguments.out,
+        scheduler=arguments.scheduler,
+        workers=arguments.workers,
+        fresh=arguments.fresh,
     )
     print(f"wrote {out / 'sweep.parquet'}, {out / 'sweep.csv'} ({len(result.table)} points)")
     if not result.succeeded:
@@ -141,6 +154,20 @@ def _sweep(arguments) -> int:
         )
         return 1
     return 0
+
+
+def _out(arguments) -> str:
+    """``--out``, if it names something (``--out ""`` would be the current folder)."""
+    from hgvmodel.errors import InputError
+
+    if not arguments.out.strip():
+        raise InputError(f"--out must name a folder, got {arguments.out!r} (use '.' for this one)")
+    return arguments.out
+
+
+def resume_command(argv: list[str]) -> str:
+    """The command that resumes the run of ``argv``: the same one, without ``--fresh``."""
+    return shlex.join(["hgv", *(argument for argument in argv if argument != "--fresh")])
 
 
 def parser() -> argparse.ArgumentParser:
@@ -205,20 +232,55 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
     arguments = parser().parse_args(argv)
-    from hgvmodel.errors import InputError, PluginError, SolverStackError
+    from hgvmodel.errors import (
+        InputError,
+        Interrupted,
+        PluginError,
+        SolverStackError,
+        StorageError,
+    )
+    from hgvmodel.interrupts import handle_signals
 
     try:
-        return arguments.run(arguments)
+        with handle_signals(), _one_line_warnings():
+            return arguments.run(arguments)
     except InputError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
-    except PluginError as error:
+    except (PluginError, StorageError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
     except SolverStackError as error:
         print(f"error: {error}", file=sys.stderr)
         return 3
+    except Interrupted as interrupt:
+        return _interrupted(arguments, argv, interrupt)
+
+
+@contextmanager
+def _one_line_warnings():
+    """Warnings (a damaged stored file, a stale lock taken over) as ``warning: ...`` lines,
+    without the source line Python adds."""
+    import warnings
+
+    previous = warnings.formatwarning
+    warnings.formatwarning = lambda message, *details, **more: f"warning: {message}\n"
+    try:
+        yield
+    finally:
+        warnings.formatwarning = previous
+
+
+def _interrupted(arguments, argv: list[str], interrupt) -> int:
+    """One line: what stopped the run, what is kept where, how to resume."""
+    out = getattr(arguments, "out", None)
+    what = "points" if arguments.command == "sweep" else "steps"
+    kept = f"; the finished {what} are stored in {out}" if out else ""
+    resume = f"; resume with: {resume_command(argv)}" if out else ""
+    print(f"hgv: {interrupt}{kept}{resume}", file=sys.stderr, flush=True)
+    return interrupt.exit_code
 
 
 if __name__ == "__main__":

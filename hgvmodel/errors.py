@@ -9,7 +9,13 @@ class                           meaning (and what the CLI does with it)
 :class:`SolverStackError`       IPOPT / PyNumero is not usable; the message has the fix
                                 (exit 3)
 :class:`PluginWarning`          a plugin failed to load; the registry goes on without it
+:class:`StorageError`           an output file could not be written (disk full, I/O
+                                error); an :class:`OSError` (exit 1)
+:class:`Interrupted`            SIGINT or SIGTERM stopped the run (a
+                                :class:`KeyboardInterrupt`; exit 130 or 143)
 :class:`StoredStepWarning`      a stored step is unreadable and is recomputed
+:class:`StoredTableWarning`     a stored table (an analysis table, a sweep point's row)
+                                fails its checksum and is recomputed
 :class:`AerodynamicsDomain-     a solution leaves the data of an aerodynamics model (a
 Warning`                        table): its coefficients there are extrapolated
 ==============================  ======================================================
@@ -45,8 +51,53 @@ class PluginWarning(UserWarning):
     """A plugin could not be loaded; the registry goes on without it."""
 
 
+class StorageError(OSError):
+    """An output file could not be written: the disk is full, the folder went away, an I/O
+    error. Files are written atomically, so what is on disk is still whole (the file being
+    written is left as it was); the message says which file and what to do. The CLI reports
+    it in one line and exits with code 1. ``errno`` is the operating system's.
+    """
+
+    def __str__(self) -> str:
+        return str(self.strerror) if self.strerror else super().__str__()
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped the run (see :mod:`hgvmodel.interrupts`): raised after the
+    step in flight was stored, or at once on a second signal. A :class:`KeyboardInterrupt`,
+    so code that catches ``Exception`` does not swallow it. The CLI prints where to resume and
+    exits with ``exit_code`` (128 + the signal's number: 130 for SIGINT, 143 for SIGTERM).
+    """
+
+    def __init__(self, signal_number: int):
+        super().__init__(signal_number)
+        self.signal_number = int(signal_number)
+
+    @property
+    def signal_name(self) -> str:
+        import signal
+
+        try:
+            return signal.Signals(self.signal_number).name
+        except ValueError:
+            return f"signal {self.signal_number}"
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + self.signal_number
+
+    def __str__(self) -> str:
+        return f"interrupted by {self.signal_name}"
+
+
 class StoredStepWarning(UserWarning):
     """A stored step could not be used and is recomputed."""
+
+
+class StoredTableWarning(UserWarning):
+    """A stored table (an analysis table, a sweep point's row or trajectory, a partial run's
+    summary) does not match its recorded checksum, or is unreadable: it is not used (it is
+    recomputed)."""
 
 
 class AerodynamicsDomainWarning(UserWarning):

@@ -1,33 +1,71 @@
-"""Atomic file output: write to a temporary file in the same folder, then rename.
+"""Output files: atomic writes, checksums, and the output folder itself.
 
-A reader (or a resumed study) never sees a half-written file.
+Every file is written to a temporary file in the same folder, flushed to disk, then renamed
+over its target: a reader (or a resumed study) never sees a half-written file, and a write
+that fails (a full disk) leaves the target as it was. A write that fails raises
+:class:`~hgvmodel.errors.StorageError` naming the file (the CLI's exit code 1). A temporary
+file left by a process killed mid-write (``.<name>.<random>.tmp``) is never read, and is
+removed by the next run that takes the folder's lock (:func:`remove_stale_temporaries`).
+:func:`prepare_output_folder` turns every way an output path can be unusable into one
+:class:`~hgvmodel.errors.InputError` (exit 2) before anything runs.
 """
 
 from __future__ import annotations
 
+import errno
+import hashlib
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 
 import pandas as pd
 
+from hgvmodel.errors import InputError, StorageError
+
+#: The temporary files of :func:`atomic_write_bytes` (``tempfile.mkstemp``'s 8 random
+#: characters between the target's name and ``.tmp``).
+TEMPORARY = re.compile(r"^\..+\.[a-z0-9_]{8}\.tmp$")
+#: Errors of a device rather than of a path: the disk (or quota) is full, an I/O error.
+DEVICE_ERRORS = (errno.ENOSPC, errno.EDQUOT, errno.EIO, errno.EFBIG)
+
+
+def checksum(data: bytes) -> str:
+    """SHA-256 of ``data`` (hex), as every stored record gives it."""
+    return hashlib.sha256(data).hexdigest()
+
+
+def storage_error(path: Path, error: OSError, doing: str = "write") -> StorageError:
+    """``error`` (writing ``path``) as a one-line :class:`StorageError`."""
+    reason = error.strerror or str(error)
+    advice = (
+        "; free some space and rerun the same command (finished work is kept)"
+        if error.errno in (errno.ENOSPC, errno.EDQUOT)
+        else ""
+    )
+    return StorageError(error.errno, f"cannot {doing} {path}: {reason}{advice}", str(path))
+
 
 def atomic_write_bytes(path: Path, data: bytes) -> Path:
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    descriptor, temporary = tempfile.mkstemp(
-        dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"
-    )
+    temporary = None
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        descriptor, temporary = tempfile.mkstemp(
+            dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"
+        )
         with os.fdopen(descriptor, "wb") as handle:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
         os.chmod(temporary, 0o644)  # mkstemp creates 0600
         os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
+    except BaseException as error:
+        if temporary is not None:
+            Path(temporary).unlink(missing_ok=True)
+        if isinstance(error, OSError) and not isinstance(error, StorageError):
+            raise storage_error(path, error) from error
         raise
     return path
 
@@ -36,9 +74,76 @@ def atomic_write_text(path: Path, text: str) -> Path:
     return atomic_write_bytes(path, text.encode("utf-8"))
 
 
+def csv_bytes(frame: pd.DataFrame) -> bytes:
+    """``frame`` as the CSV every table is stored in (10 significant digits)."""
+    return frame.to_csv(index=False, float_format="%.10g").encode("utf-8")
+
+
 def atomic_write_csv(path: Path, frame: pd.DataFrame) -> Path:
-    return atomic_write_text(path, frame.to_csv(index=False, float_format="%.10g"))
+    return atomic_write_bytes(path, csv_bytes(frame))
+
+
+def json_text(data: object) -> str:
+    return json.dumps(data, indent=2, sort_keys=True, default=str) + "\n"
 
 
 def atomic_write_json(path: Path, data: object) -> Path:
-    return atomic_write_text(path, json.dumps(data, indent=2, sort_keys=True, default=str) + "\n")
+    return atomic_write_text(path, json_text(data))
+
+
+def remove_stale_temporaries(folder: Path) -> list[Path]:
+    """Delete the temporary files of interrupted atomic writes under ``folder`` (call it
+    only while holding the folder's lock: another writer's temporaries are live)."""
+    removed = []
+    for path in Path(folder).rglob(".*.tmp"):
+        if TEMPORARY.match(path.name) and path.is_file():
+            try:
+                path.unlink()
+            except OSError:
+                continue
+            removed.append(path)
+    return removed
+
+
+def _path_error(option: str, folder: Path, error: OSError) -> Exception:
+    if error.errno in DEVICE_ERRORS:
+        return storage_error(folder, error, "create")
+    if isinstance(error, FileExistsError | NotADirectoryError):
+        blocker = next(
+            (p for p in (folder, *folder.parents) if p.exists() and not p.is_dir()), None
+        )
+        where = "it is" if blocker == folder else f"{blocker} is"
+        return InputError(f"{option} {str(folder)!r}: {where} a file, not a folder")
+    reason = error.strerror or str(error)
+    return InputError(f"{option} {str(folder)!r}: cannot create a folder there ({reason})")
+
+
+def prepare_output_folder(folder, option: str = "--out") -> Path:
+    """``folder`` created if missing, as a :class:`Path`; an empty path, a file (or a path
+    under one), or a place where no folder can be made (``/proc``, a read-only file system,
+    no permission) is an :class:`InputError` naming ``option``; a full disk a
+    :class:`StorageError`. Whether files can be written there is checked by the first
+    write (the folder's lock)."""
+    text = os.fspath(folder) if isinstance(folder, str | os.PathLike) else None
+    if text is None:
+        raise InputError(f"{option} must be a folder path, got {folder!r}")
+    if not text.strip():
+        raise InputError(f"{option} must name a folder, got {text!r} (use '.' for this one)")
+    path = Path(text)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise _path_error(option, path, error) from None
+    if not path.is_dir():
+        raise InputError(f"{option} {text!r}: it is a file, not a folder")
+    return path
+
+
+def unwritable(option: str, folder: Path, error: OSError) -> Exception:
+    """The error to raise when the first file in ``folder`` cannot be created: a full disk
+    is a :class:`StorageError`, anything else (read-only, no permission) an
+    :class:`InputError`."""
+    if error.errno in DEVICE_ERRORS:
+        return storage_error(folder, error)
+    reason = error.strerror or str(error)
+    return InputError(f"{option} {str(folder)!r}: cannot write there ({reason})")

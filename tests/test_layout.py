@@ -17,7 +17,7 @@ MAX_MODULE_LINES = 700
 #: The layers, lowest first: a module may import only from its own layer or lower ones
 #: (ARCHITECTURE.md, "Direction of imports").
 LAYERS = (
-    ("errors", "validation", "units", "lean_imports", "storage", "registry"),
+    ("errors", "validation", "units", "lean_imports", "storage", "interrupts", "registry"),
     ("physics",),
     ("constraints", "trajectory"),
     ("plugin_api",),

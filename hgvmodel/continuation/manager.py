@@ -18,7 +18,9 @@ says what changes from its seed step's problem. For each solve step the manager
    solution, and the steps it seeds are skipped while other branches go on.
 
 With a :class:`~hgvmodel.continuation.store.StepStore`, every finished step is written to
-disk and a stored step whose key matches is loaded instead of solved.
+disk and a stored step whose key matches is loaded instead of solved; such a step runs in a
+:func:`hgvmodel.interrupts.deferred` region, so a first SIGINT/SIGTERM under ``hgv`` lets it
+finish and be stored before the run stops.
 """
 
 from __future__ import annotations
@@ -34,9 +36,11 @@ from hgvmodel.continuation.retry import Attempt, RetryPolicy, solve_with_retries
 from hgvmodel.continuation.steps import Propagate, Solve, Step
 from hgvmodel.continuation.store import StepStore, step_key
 from hgvmodel.errors import InputError
+from hgvmodel.interrupts import deferred
 from hgvmodel.problem import GlideProblem
 from hgvmodel.solver import SolverOptions, solve
 from hgvmodel.transcription import trajectory_from_model
+from hgvmodel.validation import require_bool, require_callable, require_instance
 
 
 @dataclass
@@ -64,6 +68,11 @@ class ContinuationManager:
     models: ModelPool = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        require_instance("manager.solver", self.solver, SolverOptions)
+        require_callable("manager.progress", self.progress)
+        require_instance("manager.retry", self.retry, RetryPolicy)
+        require_instance("manager.store", self.store, StepStore, optional=True)
+        require_bool("manager.keep_models", self.keep_models)
         self.models = ModelPool(self.outcomes, keep_models=self.keep_models)
 
     def run(self, steps: list[Step]) -> list[StepOutcome]:
@@ -86,7 +95,14 @@ class ContinuationManager:
         raise KeyError(name)
 
     def run_step(self, step: Step) -> StepOutcome:
-        """Run one step (seeded by ``step.seed``, else by the last outcome) and record it."""
+        """Run one step (seeded by ``step.seed``, else by the last outcome) and record it
+        (with a store: inside a :func:`~hgvmodel.interrupts.deferred` region)."""
+        if self.store is None:
+            return self._run_step(step)
+        with deferred():
+            return self._run_step(step)
+
+    def _run_step(self, step: Step) -> StepOutcome:
         index = len(self.outcomes)
         number = step.number if step.number is not None else index
         label = f"step {number} ({step.name})"

@@ -6,6 +6,12 @@ naming the holder (CLI exit code 2); a lock left by a run that died (its PID no 
 exists on this host, or the file is unreadable) is taken over with a warning. A lock held
 from another host cannot be checked from here: it is reported, and the message says which
 file to delete if that run is gone.
+
+Taking the lock also checks the folder (:func:`~hgvmodel.storage.prepare_output_folder`: a
+file, a path under a file, ``/proc``, a read-only file system, an empty path are one
+:class:`~hgvmodel.errors.InputError` each; a full disk a
+:class:`~hgvmodel.errors.StorageError`) and, once held, removes the temporary files that a
+killed run's atomic writes left (:func:`~hgvmodel.storage.remove_stale_temporaries`).
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ import warnings
 from pathlib import Path
 
 from hgvmodel.errors import InputError
+from hgvmodel.storage import prepare_output_folder, remove_stale_temporaries, unwritable
 
 LOCK_NAME = ".hgv.lock"
 
@@ -35,8 +42,10 @@ def _alive(pid: int) -> bool:
 class FolderLock:
     """``with FolderLock(folder):`` -- hold ``folder``'s lock while writing into it."""
 
-    def __init__(self, folder: Path):
-        self.folder = Path(folder)
+    def __init__(self, folder: Path, option: str = "--out"):
+        self.option = option
+        self.given = folder
+        self.folder = Path(folder) if isinstance(folder, str | os.PathLike) else Path()
         self.path = self.folder / LOCK_NAME
 
     def _holder(self) -> dict | None:
@@ -69,7 +78,8 @@ class FolderLock:
         self.path.unlink(missing_ok=True)
 
     def __enter__(self) -> FolderLock:
-        self.folder.mkdir(parents=True, exist_ok=True)
+        self.folder = prepare_output_folder(self.given, self.option)
+        self.path = self.folder / LOCK_NAME
         payload = {"pid": os.getpid(), "host": socket.gethostname(), "started": time.time()}
         for _ in range(3):
             try:
@@ -77,10 +87,24 @@ class FolderLock:
             except FileExistsError:
                 self._refuse_or_take_over()
                 continue
+            except OSError as error:  # read-only, no permission, no space for an inode
+                raise unwritable(self.option, self.folder, error) from None
+            self._write(descriptor, payload)
+            remove_stale_temporaries(self.folder)
+            return self
+        raise InputError(f"{self.option} {self.folder}: could not take its lock {self.path}")
+
+    def _write(self, descriptor: int, payload: dict) -> None:
+        """The holder's record into the new lock file (removed again if that fails: a full
+        disk)."""
+        try:
             with os.fdopen(descriptor, "w") as handle:
                 json.dump(payload, handle)
-            return self
-        raise InputError(f"--out {self.folder}: could not take its lock {self.path}")
+                handle.flush()
+                os.fsync(handle.fileno())
+        except OSError as error:
+            self.path.unlink(missing_ok=True)
+            raise unwritable(self.option, self.folder, error) from None
 
     def __exit__(self, *exc) -> None:
         holder = self._holder()

@@ -1,47 +1,111 @@
 """A study's files: step tables, the analyses' tables (with the key that vouches for them),
-figures, the report and the manifest, each written atomically."""
+figures, the report and the manifest, each written atomically.
+
+Integrity: ``tables/analyses.json`` records the SHA-256 of every analysis table and a
+checksum of itself, and ``manifest.json`` the SHA-256 of every table the run wrote
+(``summary.csv``, ``tables/*.csv``, ``steps/*/trajectory.csv``). A table that is read back
+-- the analyses' cache, the summary a partial ``--steps`` run merges into -- is used only if
+it matches: an edited, truncated or garbage table is reported
+(:class:`~hgvmodel.errors.StoredTableWarning`, naming the file) and recomputed.
+"""
 
 from __future__ import annotations
 
+import io
 import json
 import platform
 import sys
 import time
+import warnings
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import pandas as pd
 
 from hgvmodel.continuation.store import StepStore, folder_name
-from hgvmodel.storage import atomic_write_csv, atomic_write_json
+from hgvmodel.errors import StoredTableWarning
+from hgvmodel.storage import atomic_write_bytes, atomic_write_json, checksum, csv_bytes
 from hgvmodel.study.definition import StudyResult
-from hgvmodel.study.parallel import fork_pool
+from hgvmodel.study.parallel import abandon, fork_pool
+
+#: Format of ``tables/analyses.json``: 2 records the tables' checksums and its own.
+ANALYSES_FORMAT = 2
 
 
-def write_steps(result: StudyResult, store: StepStore) -> None:
-    """Every step's trajectory table, beside its stored solution."""
+def write_table(path: Path, frame: pd.DataFrame) -> str:
+    """``frame`` as CSV at ``path`` (atomically); the SHA-256 of what was written."""
+    data = csv_bytes(frame)
+    atomic_write_bytes(path, data)
+    return checksum(data)
+
+
+def write_steps(result: StudyResult, store: StepStore) -> dict[str, str]:
+    """Every step's trajectory table, beside its stored solution; ``{path relative to the
+    store's parent: SHA-256}``."""
+    written = {}
     for outcome in result.outcomes:
         if outcome.name in result.frames:
-            folder = store.step_folder(outcome.index, outcome.name)
-            atomic_write_csv(folder / "trajectory.csv", result.frames[outcome.name])
+            path = store.step_folder(outcome.index, outcome.name) / "trajectory.csv"
+            digest = write_table(path, result.frames[outcome.name])
+            written[path.relative_to(store.folder.parent).as_posix()] = digest
+    return written
 
 
-def store_analyses(out: Path, key: str, tables: dict[str, pd.DataFrame]) -> None:
-    """The analyses' tables, then (last, so it vouches for them) their key."""
-    for name, table in tables.items():
-        atomic_write_csv(out / "tables" / f"{name}.csv", table)
-    atomic_write_json(out / "tables" / "analyses.json", {"key": key, "tables": sorted(tables)})
+def _record_checksum(payload: dict) -> str:
+    return checksum(json.dumps(payload, sort_keys=True).encode())
+
+
+def store_analyses(out: Path, key: str, tables: dict[str, pd.DataFrame]) -> dict[str, str]:
+    """The analyses' tables, then (last, so it vouches for them) their key and checksums;
+    ``{tables/<name>.csv: SHA-256}``."""
+    digests = {name: write_table(out / "tables" / f"{name}.csv", t) for name, t in tables.items()}
+    payload = {"key": key, "tables": digests}
+    record = {"format": ANALYSES_FORMAT, "checksum": _record_checksum(payload), "payload": payload}
+    atomic_write_json(out / "tables" / "analyses.json", record)
+    return {f"tables/{name}.csv": digest for name, digest in digests.items()}
+
+
+def _damaged(path: Path, why: str) -> None:
+    warnings.warn(
+        f"stored table {path} {why}; recomputing the analyses", StoredTableWarning, stacklevel=3
+    )
 
 
 def load_analyses(out: Path, key: str) -> dict[str, pd.DataFrame] | None:
-    """Tables of an earlier run of the same analyses on the same steps, if intact."""
-    try:
-        record = json.loads((out / "tables" / "analyses.json").read_text())
-        if record["key"] != key:
-            return None
-        return {name: pd.read_csv(out / "tables" / f"{name}.csv") for name in record["tables"]}
-    except (OSError, ValueError, KeyError, pd.errors.ParserError):
+    """Tables of an earlier run of the same analyses on the same steps, if intact: the
+    record's own checksum and every table's must match (else a
+    :class:`~hgvmodel.errors.StoredTableWarning` naming the file, and ``None``)."""
+    path = out / "tables" / "analyses.json"
+    if not path.exists():
         return None
+    try:
+        record = json.loads(path.read_text())
+        payload = record["payload"]
+        if record.get("format") != ANALYSES_FORMAT:
+            raise ValueError(
+                f"format {record.get('format')!r}, this hgvmodel reads {ANALYSES_FORMAT}"
+            )
+        if _record_checksum(payload) != record.get("checksum"):
+            raise ValueError("checksum mismatch")
+        if payload["key"] != key:
+            return None  # other steps or analyses: recompute silently
+        digests = dict(payload["tables"])
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
+        _damaged(path, f"is unreadable ({type(error).__name__}: {error})")
+        return None
+    tables = {}
+    for name, digest in digests.items():
+        table_path = out / "tables" / f"{name}.csv"
+        try:
+            data = table_path.read_bytes()
+        except OSError as error:
+            _damaged(table_path, f"is unreadable ({error.strerror or error})")
+            return None
+        if checksum(data) != digest:
+            _damaged(table_path, f"does not match its checksum in {path}")
+            return None
+        tables[name] = pd.read_csv(io.BytesIO(data))
+    return tables
 
 
 def write_products(result: StudyResult, out: Path, *, figures: bool) -> None:
@@ -68,9 +132,12 @@ def write_products(result: StudyResult, out: Path, *, figures: bool) -> None:
             result.study.report(result, out)
         if pending is not None:
             pending.result()
-    finally:
+    except BaseException:  # an interrupt, a failed figure: stop the worker now
         if pool is not None:
-            pool.shutdown()
+            abandon(pool)
+        raise
+    if pool is not None:
+        pool.shutdown()
     result.timings["figures_and_report_s"] = time.perf_counter() - started
 
 
@@ -125,8 +192,14 @@ def _versions() -> dict[str, str]:
 
 
 def manifest(
-    result: StudyResult, steps: str | None, figures: bool, max_solve_seconds: float | None = None
+    result: StudyResult,
+    steps: str | None,
+    figures: bool,
+    max_solve_seconds: float | None = None,
+    checksums: dict[str, str] | None = None,
 ) -> dict:
+    """The run's record; ``checksums``: ``{table path relative to OUT: SHA-256}`` of the
+    tables it wrote (``summary.csv`` among them)."""
     study = result.study
     return {
         "study": study.name,
@@ -155,17 +228,48 @@ def manifest(
         "versions": _versions(),
         "timings_s": result.timings,
         "succeeded": result.succeeded,
+        "checksums": dict(sorted((checksums or {}).items())),
     }
 
 
-def merged_summary(path: Path, summary: pd.DataFrame, positions: dict[str, int]) -> pd.DataFrame:
+def recorded_checksum(out: Path, name: str) -> str | None:
+    """The SHA-256 that ``OUT/manifest.json`` records for table ``name`` (``None`` if the
+    manifest or the entry is missing or unreadable)."""
+    try:
+        value = json.loads((out / "manifest.json").read_text())["checksums"][name]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    return value if isinstance(value, str) else None
+
+
+def merged_summary(
+    path: Path, summary: pd.DataFrame, positions: dict[str, int], recorded: str | None = None
+) -> pd.DataFrame:
     """``summary`` (a partial run's, e.g. ``--steps 0-1``) merged into the summary stored at
     ``path``: its rows replace the stored rows of the same steps, the other stored rows of
-    the study's steps are kept, in the study's order. A missing or unreadable stored summary
-    leaves ``summary`` as it is."""
+    the study's steps are kept, in the study's order. The stored summary is used only if it
+    matches ``recorded``, the SHA-256 the manifest gives for it; a missing one leaves
+    ``summary`` as it is, an edited or unreadable one too, with a
+    :class:`~hgvmodel.errors.StoredTableWarning` (rerun without ``--steps`` to rebuild the
+    other rows)."""
+    if not path.exists():
+        return summary
     try:
-        stored = pd.read_csv(path)
-    except (OSError, ValueError):
+        data = path.read_bytes()
+        if recorded is None or checksum(data) != recorded:
+            raise ValueError(
+                "does not match the checksum in manifest.json"
+                if recorded is not None
+                else "has no checksum in manifest.json"
+            )
+        stored = pd.read_csv(io.BytesIO(data))
+    except (OSError, ValueError) as error:
+        warnings.warn(
+            f"stored table {path} {error}: its rows of the steps not run now are dropped "
+            "(rerun without --steps to rebuild them)",
+            StoredTableWarning,
+            stacklevel=2,
+        )
         return summary
     if "name" not in stored or "name" not in summary:
         return summary

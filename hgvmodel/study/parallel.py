@@ -4,6 +4,11 @@ figures) through a process pool forked from the running process.
 Forking copies the loaded modules, so workers start in milliseconds and need nothing
 re-imported; where ``fork`` does not exist (Windows, macOS' default) or there is one CPU,
 :func:`fork_pool` returns ``None`` and callers run the work in-process.
+
+The workers ignore SIGINT and take SIGTERM's default (:func:`hgvmodel.interrupts.in_child`):
+a Ctrl-C reaches the whole process group, and the parent decides. When the parent's work
+with a pool ends in an exception -- an interrupt, a failed task -- it stops the workers at
+once (:func:`abandon`) instead of waiting for their tasks, so no worker outlives the run.
 """
 
 from __future__ import annotations
@@ -11,6 +16,8 @@ from __future__ import annotations
 import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
+
+from hgvmodel.interrupts import in_child
 
 
 def fork_pool(workers: int = 2) -> ProcessPoolExecutor | None:
@@ -22,14 +29,34 @@ def fork_pool(workers: int = 2) -> ProcessPoolExecutor | None:
         or "fork" not in multiprocessing.get_all_start_methods()
     ):
         return None
-    return ProcessPoolExecutor(max_workers=count, mp_context=multiprocessing.get_context("fork"))
+    return ProcessPoolExecutor(
+        max_workers=count, mp_context=multiprocessing.get_context("fork"), initializer=in_child
+    )
+
+
+def abandon(pool: ProcessPoolExecutor) -> None:
+    """Stop ``pool``'s workers now (SIGKILL): its pending tasks are cancelled, its running
+    ones lost. For a pool whose results are no longer wanted (the caller is raising)."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.kill()
+    for process in processes:
+        process.join(timeout=10)
 
 
 def map_in_pool(function, items: list, workers: int = 2) -> list:
     """``[function(item) for item in items]``, spread over forked workers when there is
-    more than one item and more than one CPU; exceptions propagate."""
+    more than one item and more than one CPU; exceptions propagate (the workers are
+    stopped first)."""
     pool = fork_pool(workers) if len(items) > 1 else None
     if pool is None:
         return [function(item) for item in items]
-    with pool:
-        return list(pool.map(function, items, chunksize=max(1, len(items) // (4 * workers))))
+    try:
+        results = list(pool.map(function, items, chunksize=max(1, len(items) // (4 * workers))))
+    except BaseException:
+        abandon(pool)
+        raise
+    pool.shutdown()
+    return results

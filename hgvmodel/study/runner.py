@@ -9,7 +9,8 @@ Output layout of ``run_study(study, out)``::
     OUT/steps/<NN>_<name>/solution.json   the stored step (for resuming)
     OUT/figures/*.png                     figures (unless figures=False)
     OUT/figures/verification/*.png        collocation vs re-propagation, per solved step
-    OUT/manifest.json                     configuration, package versions, timings
+    OUT/manifest.json                     configuration, package versions, timings and
+                                          the SHA-256 of every table written
 """
 
 from __future__ import annotations
@@ -26,19 +27,27 @@ from hgvmodel.analysis.verification import Verification, verify
 from hgvmodel.continuation import ContinuationManager, Step, StepKind, StepOutcome
 from hgvmodel.continuation.store import StepStore, step_key
 from hgvmodel.solver import SolverOptions
-from hgvmodel.storage import atomic_write_csv, atomic_write_json
+from hgvmodel.storage import atomic_write_json, checksum
 from hgvmodel.study.definition import Study, StudyResult, select_steps
 from hgvmodel.study.lock import FolderLock
 from hgvmodel.study.outputs import (
     load_analyses,
     manifest,
     merged_summary,
+    recorded_checksum,
     store_analyses,
     write_products,
     write_steps,
+    write_table,
 )
 from hgvmodel.study.parallel import map_in_pool
-from hgvmodel.validation import require_positive
+from hgvmodel.validation import (
+    require_bool,
+    require_callable,
+    require_instance,
+    require_optional_text,
+    require_positive,
+)
 
 
 def run_study(
@@ -59,15 +68,25 @@ def run_study(
     before the analyses, figures and report run, so a fault in those loses no solved step.
     ``max_solve_seconds`` is each step's wall-clock budget, its retries included (recorded
     in the manifest). One run writes into ``out`` at a time (:class:`~.lock.FolderLock`): a
-    second fails at once with an :class:`~hgvmodel.errors.InputError`.
+    second fails at once with an :class:`~hgvmodel.errors.InputError`, as does an ``out``
+    where no folder can be written (a file, ``/proc``, a read-only file system, ``""``).
     """
     started = time.perf_counter()
+    _check_arguments(study, steps, figures, progress, fresh)
     solver, selected = _with_solve_cap(study, select_steps(study.steps, steps), max_solve_seconds)
     run = (study, steps, figures, progress, fresh, max_solve_seconds, solver, selected, started)
     if out is None:
         return _run(None, *run)
-    with FolderLock(Path(out)):
-        return _run(Path(out), *run)
+    with FolderLock(out) as lock:
+        return _run(lock.folder, *run)
+
+
+def _check_arguments(study, steps, figures, progress, fresh) -> None:
+    require_instance("run_study study", study, Study)
+    require_optional_text("run_study steps", steps)
+    require_bool("run_study figures", figures)
+    require_bool("run_study fresh", fresh)
+    require_callable("run_study progress", progress)
 
 
 def _run(
@@ -80,28 +99,39 @@ def _run(
     solved = time.perf_counter()
     result = _post_process(study, outcomes)
     result.timings.update(solve_s=solved - started, post_processing_s=time.perf_counter() - solved)
+    checksums: dict[str, str] = {}
     if out is not None:
-        write_steps(result, store)
+        checksums.update(write_steps(result, store))
         summary = result.summary
         if steps is not None:  # a partial run: the other steps' rows stay
-            summary = merged_summary(out / "summary.csv", summary, positions)
-        atomic_write_csv(out / "summary.csv", summary)
+            stored = recorded_checksum(out, "summary.csv")
+            summary = merged_summary(out / "summary.csv", summary, positions, stored)
+        checksums["summary.csv"] = write_table(out / "summary.csv", summary)
         atomic_write_json(
-            out / "manifest.json", manifest(result, steps, figures, max_solve_seconds)
+            out / "manifest.json", manifest(result, steps, figures, max_solve_seconds, checksums)
         )
     if steps is None and study.analyses:  # analyses need the whole study
         analysed = time.perf_counter()
         keys = [manager.keys.get(step.name, "") for step in selected]
         _run_analyses(result, out, keys, fresh=fresh, progress=progress)
         result.timings["analyses_s"] = time.perf_counter() - analysed
+        if out is not None:
+            checksums.update(_table_checksums(out, result.tables))
     if out is not None:
         write_products(result, out, figures=figures)
     result.timings["total_s"] = time.perf_counter() - started
     if out is not None:
         atomic_write_json(
-            out / "manifest.json", manifest(result, steps, figures, max_solve_seconds)
+            out / "manifest.json", manifest(result, steps, figures, max_solve_seconds, checksums)
         )
     return result
+
+
+def _table_checksums(out: Path, tables: dict) -> dict[str, str]:
+    """``{tables/<name>.csv: SHA-256}`` of the analysis tables on disk (written or loaded
+    and verified by this run)."""
+    paths = {f"tables/{name}.csv": out / "tables" / f"{name}.csv" for name in tables}
+    return {name: checksum(path.read_bytes()) for name, path in paths.items() if path.exists()}
 
 
 def _with_solve_cap(

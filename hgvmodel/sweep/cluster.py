@@ -1,5 +1,9 @@
 """The Dask cluster a sweep runs on: an in-process ``LocalCluster`` (one single-threaded worker
-process per core, started and closed here) or an existing scheduler by address."""
+process per core, started and closed here) or an existing scheduler by address.
+
+The local cluster's workers ignore SIGINT (:func:`ignore_interrupts`, a worker plugin, so a
+restarted worker too): a Ctrl-C reaches the whole process group, and the client decides what
+stops (it closes the cluster when the run ends, however it ends)."""
 
 from __future__ import annotations
 
@@ -69,6 +73,24 @@ def _connect(address: str):
         ) from None
 
 
+def ignore_interrupts():
+    """A worker plugin that makes its worker process ignore SIGINT."""
+    from distributed import WorkerPlugin
+
+    class IgnoreInterrupts(WorkerPlugin):
+        name = "hgv-ignore-sigint"
+
+        def setup(self, worker) -> None:
+            import signal
+
+            try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+            except ValueError:  # not the worker's main thread: leave it
+                pass
+
+    return IgnoreInterrupts()
+
+
 def _local(count: int):
     from distributed import Client, LocalCluster
 
@@ -82,6 +104,7 @@ def _local(count: int):
     try:
         client = Client(cluster)
         try:
+            client.register_plugin(ignore_interrupts())
             yield client
         finally:
             client.close()

@@ -2,10 +2,13 @@
 
 Per point, in ``OUT/points/<point>/``: ``solution.json`` (the step store's document: full
 solution, checksum and key), ``trajectory.parquet`` (the trajectory table in display units)
-and, last, ``row.json`` (the point's summary row and key). ``row.json`` vouches for the
-point: a rerun reuses a point whose ``row.json`` has the key the point has now.
+and, last, ``row.json`` (the point's summary row and key, the SHA-256 of its trajectory
+table and a checksum of itself). ``row.json`` vouches for the point: a rerun reuses a point
+whose ``row.json`` has the key the point has now and matches its checksums; an edited,
+truncated or garbage row or trajectory is reported
+(:class:`~hgvmodel.errors.StoredTableWarning`, naming the file) and the point recomputed.
 Then ``OUT/sweep.parquet`` and ``OUT/sweep.csv`` (one row per point) and ``OUT/sweep.json``
-(the manifest).
+(the manifest, with the SHA-256 of both tables).
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ import json
 import math
 import platform
 import sys
+import warnings
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
@@ -21,12 +25,27 @@ import numpy as np
 import pandas as pd
 
 from hgvmodel.continuation.store import StepStore
-from hgvmodel.storage import atomic_write_bytes, atomic_write_csv, atomic_write_json
+from hgvmodel.errors import StoredTableWarning
+from hgvmodel.storage import atomic_write_bytes, atomic_write_json, checksum, csv_bytes
 from hgvmodel.storage import atomic_write_text as write_text
 from hgvmodel.sweep.tasks import PointResult, parquet_bytes, read_parquet_bytes
 
 ROW_FILE = "row.json"
 TRAJECTORY_FILE = "trajectory.parquet"
+#: Format of ``row.json``: 2 records the trajectory's SHA-256 and a checksum of the record.
+ROW_FORMAT = 2
+
+
+def _row_checksum(record: dict) -> str:
+    """SHA-256 of a row record without its ``checksum`` (JSON, sorted keys)."""
+    content = {k: v for k, v in record.items() if k != "checksum"}
+    return checksum(json.dumps(content, sort_keys=True, default=_plain).encode())
+
+
+def _damaged(path: Path, why: str) -> None:
+    warnings.warn(
+        f"stored table {path} {why}; recomputing the point", StoredTableWarning, stacklevel=3
+    )
 
 
 def _plain(value):
@@ -50,30 +69,69 @@ class PointStore(StepStore):
         if result.document is None:
             return  # skipped (its seed failed): nothing to reuse
         self.save_document(result.index, result.name, result.document)
-        record = {"key": result.key, "row": result.row}
-        write_text(folder / ROW_FILE, json.dumps(record, default=_plain))
+        record = {
+            "format": ROW_FORMAT,
+            "key": result.key,
+            "row": json.loads(json.dumps(result.row, default=_plain)),
+            "trajectory_sha256": None if result.trajectory is None else checksum(result.trajectory),
+        }
+        record["checksum"] = _row_checksum(record)
+        write_text(folder / ROW_FILE, json.dumps(record))
 
-    def stored_row(self, name: str, key: str) -> dict | None:
-        """The row of point ``name`` if it was stored with ``key`` (and not ``fresh``)."""
+    def _record(self, name: str) -> dict | None:
+        """Point ``name``'s row record if present and intact (its own checksum and its
+        trajectory's), else ``None`` (with a warning if it is damaged)."""
         path = self.folder / name / ROW_FILE
-        if self.fresh or not path.exists():
+        if not path.exists():
             return None
         try:
             record = json.loads(path.read_text())
-        except (OSError, ValueError):
+            if not isinstance(record, dict) or not isinstance(record.get("row"), dict):
+                raise ValueError("not a row record")
+            if record.get("format") != ROW_FORMAT:
+                return None  # another hgvmodel version's point: recomputed (one per point)
+            if _row_checksum(record) != record.get("checksum"):
+                raise ValueError("checksum mismatch")
+        except (OSError, ValueError) as error:
+            _damaged(path, f"is unreadable ({type(error).__name__}: {error})")
             return None
-        if not isinstance(record, dict) or record.get("key") != key:
+        return record
+
+    def stored_row(self, name: str, key: str) -> dict | None:
+        """The row of point ``name`` if it was stored with ``key`` (and not ``fresh``) and
+        it and its trajectory table are intact."""
+        if self.fresh:
             return None
-        row = record.get("row")
-        if not isinstance(row, dict):
+        record = self._record(name)
+        if record is None or record.get("key") != key:
             return None
+        digest = record.get("trajectory_sha256")
+        if digest is not None and self._trajectory_bytes(name, digest) is None:
+            return None
+        row = record["row"]
         row["resumed"] = True
         return row
 
-    def trajectory(self, name: str) -> pd.DataFrame | None:
-        """Point ``name``'s stored trajectory table, if any."""
+    def _trajectory_bytes(self, name: str, digest: str) -> bytes | None:
         path = self.folder / name / TRAJECTORY_FILE
-        return read_parquet_bytes(path.read_bytes()) if path.exists() else None
+        try:
+            data = path.read_bytes()
+        except OSError as error:
+            _damaged(path, f"is unreadable ({error.strerror or error})")
+            return None
+        if checksum(data) != digest:
+            _damaged(path, f"does not match its checksum in {ROW_FILE}")
+            return None
+        return data
+
+    def trajectory(self, name: str) -> pd.DataFrame | None:
+        """Point ``name``'s stored trajectory table, if any (and intact)."""
+        record = self._record(name)
+        digest = record.get("trajectory_sha256") if record is not None else None
+        if digest is None:
+            return None
+        data = self._trajectory_bytes(name, digest)
+        return None if data is None else read_parquet_bytes(data)
 
     def forget(self, name: str) -> None:
         """Drop a point's row (its solution could not be used: the point is recomputed)."""
@@ -97,9 +155,13 @@ def _is_nan(value) -> bool:
     return isinstance(value, float) and math.isnan(value)
 
 
-def write_table(out: Path, frame: pd.DataFrame) -> None:
-    atomic_write_bytes(out / "sweep.parquet", parquet_bytes(frame))
-    atomic_write_csv(out / "sweep.csv", frame)
+def write_table(out: Path, frame: pd.DataFrame) -> dict[str, str]:
+    """``OUT/sweep.parquet`` and ``OUT/sweep.csv``; ``{file name: SHA-256}``."""
+    written = {}
+    for name, data in (("sweep.parquet", parquet_bytes(frame)), ("sweep.csv", csv_bytes(frame))):
+        atomic_write_bytes(out / name, data)
+        written[name] = checksum(data)
+    return written
 
 
 def versions() -> dict[str, str]:

@@ -15,6 +15,11 @@ the cluster is reached, and only then is anything solved or written. The base is
 this process; each chain of points is one Dask task (:func:`~hgvmodel.sweep.tasks.run_chain`);
 results are written here as tasks finish. A rerun reuses every point whose stored key matches
 and resumes a chain from its last stored point.
+
+Interrupts (``hgv sweep`` under :func:`hgvmodel.interrupts.handle_signals`): a first SIGINT or
+SIGTERM while the chains run cancels the chains not yet started and lets the running ones
+finish and be stored, then the run stops (a second signal stops it at once); the cluster is
+closed either way, and a rerun resumes from the stored points.
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from hgvmodel import interrupts
 from hgvmodel.continuation import Solve
 from hgvmodel.continuation.store import step_key
 from hgvmodel.study.lock import FolderLock
@@ -107,7 +113,7 @@ def run_sweep(
         if scheduler is not None:  # reach it (or fail) before anything is solved or written
             client = stack.enter_context(dask_client(scheduler, workers))
         if out is not None:  # one writer per folder (a second run fails at once, exit 2)
-            stack.enter_context(FolderLock(Path(out)))
+            out = stack.enter_context(FolderLock(out)).folder
         timings = {"connect_s": time.perf_counter() - started}
         base = resolve(sweep, base_plan, out, fresh=fresh, progress=progress)
         timings["base_s"] = time.perf_counter() - started - timings["connect_s"]
@@ -150,8 +156,8 @@ def run_sweep(
     )
     timings["total_s"] = time.perf_counter() - started
     if out is not None:
-        write_table(Path(out), frame)
-        write_manifest(Path(out), _manifest(result, run, cluster))
+        checksums = write_table(Path(out), frame)
+        write_manifest(Path(out), {**_manifest(result, run, cluster), "checksums": checksums})
     say(_final_line(result))
     return result
 
@@ -243,8 +249,6 @@ class _Run:
         return 0, self.base.seed
 
     def execute(self, client) -> None:
-        from distributed import as_completed
-
         points = len(self.points)
         chains = len({p.chain for p in self.points})
         workers = len(client.scheduler_info().get("workers", {})) if self.tasks else 0
@@ -268,10 +272,28 @@ class _Run:
             argument = shared if seed is self.base.seed and seed is not None else seed
             key = f"hgv-sweep-chain-{task.points[0].chain}-{token}"
             futures[client.submit(run_chain, task, argument, key=key, pure=False)] = task
-        for future in as_completed(list(futures)):
-            self._collect(future, futures[future])
-            self._progress(client, futures)
-            future.release()
+        with interrupts.deferred("each chain in flight"):
+            self._wait(client, futures)
+
+    def _wait(self, client, futures: dict) -> None:
+        """Collect the chains as they finish (polled, so that a signal is seen at once); on a
+        first signal, cancel the chains no worker has started."""
+        pending, stopping = dict(futures), False
+        while pending:
+            finished = [future for future in pending if future.done()]
+            for future in finished:
+                self._collect(future, pending.pop(future))
+                self._progress(client, futures)
+                future.release()
+            if interrupts.requested() and not stopping:
+                stopping = True
+                waiting = [f for f in pending if f.key not in executing_keys(client)]
+                client.cancel(waiting)
+                for future in waiting:
+                    del pending[future]
+                self.say(f"sweep: {len(waiting)} chains not started cancelled")
+            if not finished:
+                time.sleep(0.05)
 
     def _collect(self, future, task: ChainTask) -> None:
         if future.status == "finished":
@@ -317,6 +339,18 @@ class _Run:
 
 def _identity(value):
     return value
+
+
+def _executing(dask_worker) -> list[str]:
+    return [str(task.key) for task in dask_worker.state.executing]
+
+
+def executing_keys(client) -> set[str]:
+    """Keys of the tasks the workers are executing now (not those queued on them)."""
+    try:
+        return {key for keys in client.run(_executing).values() for key in keys}
+    except Exception:  # noqa: BLE001 -- an older distributed: what the scheduler assigned
+        return {str(key) for keys in client.processing().values() for key in keys}
 
 
 def describe_failure(error: BaseException | None) -> str:
