@@ -99,6 +99,10 @@ def _study(arguments) -> int:
             f"study '{arguments.name}' does not take {sorted(options)}: {error}"
         ) from None
     out = Path(_out(arguments))
+    if arguments.max_solve_seconds is not None:
+        from hgvmodel.validation import require_positive
+
+        require_positive("--max-solve-seconds", arguments.max_solve_seconds, "s")
     result = run_study(
         study,
         arguments.out,
@@ -170,8 +174,15 @@ def resume_command(argv: list[str]) -> str:
     return shlex.join(["hgv", *(argument for argument in argv if argument != "--fresh")])
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with a bad flag reported in one line (exit code 2, no usage dump)."""
+
+    def error(self, message: str):
+        self.exit(2, f"error: {message} (see {self.prog} --help)\n")
+
+
 def parser() -> argparse.ArgumentParser:
-    main = argparse.ArgumentParser(
+    main = _Parser(
         prog="hgv", description="Hypersonic glide trajectory optimization with continuation."
     )
     commands = main.add_subparsers(dest="command", required=True)

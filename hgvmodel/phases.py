@@ -26,7 +26,15 @@ from hgvmodel.physics.dynamics import STATE_NAMES
 from hgvmodel.physics.planet import EARTH_THESIS, Planet
 from hgvmodel.physics.vehicle import Vehicle
 from hgvmodel.problem import BoundaryConditions, Bounds, GlideProblem, Mesh
-from hgvmodel.validation import require_finite, require_range
+from hgvmodel.validation import (
+    require_bool,
+    require_finite,
+    require_instance,
+    require_mapping,
+    require_range,
+    require_text,
+    require_tuple,
+)
 
 #: Smallest length [m] whose square scales a waypoint's radius constraint.
 WAYPOINT_MIN_SCALE_M = 50.0e3
@@ -57,6 +65,7 @@ class Waypoint:
     radius_m: float = 0.0
 
     def __post_init__(self) -> None:
+        require_text("waypoint name", self.name, empty=False)
         field_name = f"waypoint '{self.name}'"
         require_range(f"{field_name} latitude", self.latitude, -math.pi / 2, math.pi / 2, "rad")
         require_finite(f"{field_name} longitude", self.longitude)
@@ -116,11 +125,29 @@ class Phase:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.isidentifier():
             raise InputError(f"phase name must be a name like 'glide_1', got {self.name!r}")
-        object.__setattr__(self, "path_constraints", tuple(self.path_constraints))
-        if self.waypoint is not None and not isinstance(self.waypoint, Waypoint):
-            raise InputError(
-                f"phase '{self.name}' waypoint must be a Waypoint, got {self.waypoint!r}"
-            )
+        where = f"phase '{self.name}'"
+        for name, kind in (
+            ("bounds", Bounds),
+            ("initial", BoundaryConditions),
+            ("final", BoundaryConditions),
+            ("mesh", Mesh),
+        ):
+            require_instance(f"{where} {name}", getattr(self, name), kind)
+        require_instance(f"{where} vehicle", self.vehicle, Vehicle, optional=True)
+        require_instance(f"{where} waypoint", self.waypoint, Waypoint, optional=True)
+        require_range(f"{where} control_smoothing", self.control_smoothing, 0.0, 1.0e3)
+        constraints = require_tuple(
+            f"{where} path_constraints",
+            self.path_constraints,
+            what="a tuple (or list) of path constraints",
+        )
+        for position, constraint in enumerate(constraints):
+            if not isinstance(constraint, PathConstraint | Mapping):
+                raise InputError(
+                    f"{where} path_constraints[{position}] must be a path constraint or a "
+                    f"{{'type': ...}} table, got {constraint!r}"
+                )
+        object.__setattr__(self, "path_constraints", constraints)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -151,9 +178,16 @@ class MultiPhaseProblem:
     continuous_controls: bool = False
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "phases", tuple(self.phases))
+        phases = require_tuple("problem.phases", self.phases, what="a tuple (or list) of Phase")
+        object.__setattr__(self, "phases", phases)
         if not self.phases:
-            raise InputError("a multi-phase problem needs at least one phase (got zero)")
+            raise InputError("a multi-phase problem needs at least one phase (phases is empty)")
+        for position, phase in enumerate(phases):
+            require_instance(f"problem.phases[{position}]", phase, Phase)
+        require_instance("problem.vehicle", self.vehicle, Vehicle)
+        require_instance("problem.planet", self.planet, Planet)
+        require_text("problem.objective", self.objective)
+        require_mapping("problem.objective_options", self.objective_options)
         names = [phase.name for phase in self.phases]
         repeated = sorted({name for name in names if names.count(name) > 1})
         if repeated:
@@ -161,10 +195,8 @@ class MultiPhaseProblem:
         object.__setattr__(
             self, "objective_options", MappingProxyType(dict(self.objective_options))
         )
-        if not isinstance(self.continuous_controls, bool):
-            raise InputError(
-                f"continuous_controls must be True or False, got {self.continuous_controls!r}"
-            )
+        linked = require_bool("problem.continuous_controls", self.continuous_controls)
+        object.__setattr__(self, "continuous_controls", linked)
         problems = self.phase_problems()  # validates every phase as a problem
         _check_links(self.phases, problems)
         _check_waypoints(self.phases, problems)

@@ -20,10 +20,16 @@ from hgvmodel.physics.dynamics import CONTROL_NAMES, STATE_NAMES, Controls, Stat
 from hgvmodel.physics.planet import EARTH_THESIS, Planet
 from hgvmodel.physics.vehicle import Vehicle
 from hgvmodel.validation import (
+    require_bool,
     require_finite,
+    require_instance,
     require_int,
     require_interval,
+    require_mapping,
+    require_numbers,
     require_range,
+    require_text,
+    require_tuple,
 )
 
 PI = math.pi
@@ -77,7 +83,7 @@ class BoundaryConditions:
         for name in STATE_NAMES:
             value = getattr(self, name)
             if value is not None:
-                object.__setattr__(self, name, require_finite(name, value))
+                object.__setattr__(self, name, require_finite(f"boundary value {name}", value))
 
     def fixed(self) -> dict[str, float]:
         """The fixed states, ``{name: value}``."""
@@ -164,10 +170,12 @@ class Mesh:
     def __post_init__(self) -> None:
         require_int("mesh.elements", self.elements, 1, 5000)
         require_int("mesh.collocation_points", self.collocation_points, 1, 10)
-        if self.scheme not in SCHEMES:
+        if not isinstance(self.scheme, str) or self.scheme not in SCHEMES:
             raise InputError(f"mesh.scheme must be one of {SCHEMES}, got {self.scheme!r}")
+        flag = require_bool("mesh.piecewise_constant_control", self.piecewise_constant_control)
+        object.__setattr__(self, "piecewise_constant_control", flag)
         if self.element_boundaries is not None:
-            edges = tuple(float(edge) for edge in self.element_boundaries)
+            edges = require_numbers("mesh.element_boundaries", self.element_boundaries)
             if len(edges) != self.elements + 1:
                 raise InputError(
                     f"mesh.element_boundaries needs elements + 1 = {self.elements + 1} values, "
@@ -233,14 +241,19 @@ class GlideProblem:
 
     def __post_init__(self, atmosphere=None, aerodynamics=None) -> None:
         self._apply_model_overrides(atmosphere, aerodynamics)
-        registry.objectives.get(self.objective)  # unknown name -> ValueError listing names
+        self._check_parts()
+        require_text("problem.objective", self.objective)
+        options = require_mapping("problem.objective_options", self.objective_options)
+        # unknown name -> InputError listing names; bad options -> InputError naming them
+        registry.objectives.create(self.objective, **options)
         require_range("problem.control_smoothing", self.control_smoothing, 0.0, 1.0e3)
-        object.__setattr__(
-            self, "objective_options", MappingProxyType(dict(self.objective_options))
+        object.__setattr__(self, "objective_options", MappingProxyType(options))
+        constraints = require_tuple(
+            "problem.path_constraints",
+            self.path_constraints,
+            what="a tuple (or list) of path constraints, e.g. (HeatRateLimit(...),)",
         )
-        object.__setattr__(
-            self, "path_constraints", tuple(_constraint(c) for c in self.path_constraints)
-        )
+        object.__setattr__(self, "path_constraints", tuple(_constraint(c) for c in constraints))
         for end in ("initial", "final"):
             conditions: BoundaryConditions = getattr(self, end)
             for name, value in conditions.fixed().items():
@@ -251,6 +264,16 @@ class GlideProblem:
                     )
         self._check_control_rates()
         self._check_constraints()
+
+    def _check_parts(self) -> None:
+        """``bounds``, ``initial``, ``final`` and ``mesh`` are what they should be."""
+        for name, kind in (
+            ("bounds", Bounds),
+            ("initial", BoundaryConditions),
+            ("final", BoundaryConditions),
+            ("mesh", Mesh),
+        ):
+            require_instance(f"problem.{name}", getattr(self, name), kind)
 
     def _check_control_rates(self) -> None:
         """``control_rates`` is a :class:`ControlRates` whose controls this vehicle has."""
@@ -286,10 +309,14 @@ class GlideProblem:
             raise InputError(f"problem.vehicle must be a Vehicle, got {self.vehicle!r}")
         if not isinstance(self.planet, Planet):
             raise InputError(f"problem.planet must be a Planet, got {self.planet!r}")
-        if atmosphere is not None:
-            object.__setattr__(self, "planet", replace(self.planet, atmosphere=atmosphere))
-        if aerodynamics is not None:
-            object.__setattr__(self, "vehicle", replace(self.vehicle, aerodynamics=aerodynamics))
+        try:
+            if atmosphere is not None:
+                object.__setattr__(self, "planet", replace(self.planet, atmosphere=atmosphere))
+            if aerodynamics is not None:
+                vehicle = replace(self.vehicle, aerodynamics=aerodynamics)
+                object.__setattr__(self, "vehicle", vehicle)
+        except InputError as error:
+            raise InputError(f"problem.{error}") from None
 
     def __deepcopy__(self, memo) -> GlideProblem:  # immutable: a model's clone shares it
         return self

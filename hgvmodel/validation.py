@@ -18,7 +18,15 @@ from hgvmodel.errors import InputError
 
 def _is_bool(value) -> bool:
     """A Python or NumPy bool (``numpy.bool_`` is not a subclass of ``bool``)."""
-    return isinstance(value, bool) or type(value).__name__ in ("bool_", "bool8")
+    kind = type(value)
+    return isinstance(value, bool) or (
+        kind.__module__ == "numpy" and kind.__name__ in ("bool", "bool_")
+    )
+
+
+def is_number(value) -> bool:
+    """A real number (an int, a float, a NumPy number), not a bool."""
+    return isinstance(value, numbers.Real) and not _is_bool(value)
 
 
 def require_number(field: str, value) -> float:
@@ -30,7 +38,7 @@ def require_number(field: str, value) -> float:
 def require_finite(field: str, value) -> float:
     """``value`` as a float, if it is a finite real number (an int, a float, a NumPy
     number), not a bool, a string, ``None`` or anything else ``float()`` happens to take."""
-    if _is_bool(value) or not isinstance(value, numbers.Real):
+    if not is_number(value):
         raise InputError(f"{field} must be a finite number, got {value!r}")
     number = float(value)
     if not math.isfinite(number):

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from hgvmodel.physics.dynamics import cartesian_position, downrange_crossrange
 from hgvmodel.plugin_api import PYOMO, Objective, stagnation_heat_rate
-from hgvmodel.validation import require_int, require_range
+from hgvmodel.validation import require_int, require_range, require_text
 
 
 class LongitudinalRange(Objective):
@@ -163,7 +163,7 @@ class MinimumHeatLoad(Objective):
     scale = 1.0e9
 
     def __init__(self, heating_model: str = "chapman"):
-        self.heating_model = heating_model
+        self.heating_model = require_text("heat_load.heating_model", heating_model, empty=False)
 
     def expression(self, context):
         heating = context.heating_model(self.heating_model)
@@ -197,7 +197,9 @@ class PeakHeatRate(Objective):
     scale = 1.0e6
 
     def __init__(self, heating_model: str = "chapman", points_between_nodes: int = 2):
-        self.heating_model = heating_model
+        self.heating_model = require_text(
+            "peak_heat_rate.heating_model", heating_model, empty=False
+        )
         self.points_between_nodes = require_int(
             "peak_heat_rate.points_between_nodes", points_between_nodes, 0, 20
         )

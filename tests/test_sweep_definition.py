@@ -46,7 +46,11 @@ def test_paths_read_and_replace_nested_fields(problem):
     changed = set_value(problem, "planet.atmosphere.scale_height_m", 7000.0)
     assert changed.planet.atmosphere.scale_height_m == 7000.0
     assert set_value(problem, "initial.latitude", 0.1).initial.latitude == 0.1
-    assert set_value(problem, "objective_options.scale", 2.0).objective_options == {"scale": 2.0}
+    projected = problem.with_changes(objective="projected_range")
+    changed = set_value(projected, "objective_options.direction_deg", 30.0)
+    assert changed.objective_options == {"direction_deg": 30.0}
+    with pytest.raises(InputError, match="rejected options {'scale': 2.0}"):  # checked at once
+        set_value(problem, "objective_options.scale", 2.0)
 
 
 @pytest.mark.parametrize(
@@ -131,7 +135,7 @@ def test_random_samples_are_seeded_and_within_their_range(problem):
         ({"parameter": [{"path": LIMIT, "grid": {"start": 1.0, "stop": 2.0, "num": 0}}]},
          r"grid.num = 0 is outside the allowed range \[1, 1000000\]"),
         ({"parameter": [{"path": "vehicle.mass_kg", "values": [1.0, float("nan")]}]},
-         "value must be a finite number"),
+         r"values\[1\] must be a finite number"),
         ({"paramter": []}, r"unknown field\(s\) \['paramter'\]; allowed: \['name'"),
         ({"parameter": [{"path": LIMIT, "value": [1.0]}]}, r"unknown field\(s\) \['value'\]"),
         ({"parameter": [{"path": LIMIT, "values": [1.0], "grid": {}}]}, "exactly one of"),

@@ -9,7 +9,7 @@ from hgvmodel.constraints.base import PathConstraint
 from hgvmodel.errors import InputError
 from hgvmodel.physics.heating import stagnation_heat_rate
 from hgvmodel.physics.mathns import NUMPY, PYOMO
-from hgvmodel.validation import require_finite, require_positive
+from hgvmodel.validation import require_finite, require_positive, require_text
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -39,6 +39,7 @@ class HeatRateLimit(PathConstraint):
     continuation_parameters = ("maximum", "minimum")
 
     def __post_init__(self) -> None:
+        require_text("heat_rate_limit.model", self.model, empty=False)
         require_positive("heat_rate_limit.maximum", self.maximum, "W/m^2")
         require_finite("heat_rate_limit.minimum", self.minimum)
         if self.minimum < 0.0:

@@ -11,6 +11,7 @@ from hgvmodel.continuation.outcome import ModelOrigin, StepKind, StepOutcome
 from hgvmodel.problem import GlideProblem, blend_problems
 from hgvmodel.solver import SolveResult, SolverOptions
 from hgvmodel.transcription import trajectory_from_model
+from hgvmodel.validation import require_instance, require_int, require_tuple
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -29,6 +30,17 @@ class RetryPolicy:
         SolverOptions(warm_start=False, extra={"mu_strategy": "adaptive"}),
         SolverOptions(warm_start=False, extra={"bound_push": 1e-2, "mu_init": 1e-1}),
     )
+
+    def __post_init__(self) -> None:
+        require_int("retry.bisections", self.bisections, 0, 20)
+        alternatives = require_tuple(
+            "retry.alternative_solvers",
+            self.alternative_solvers,
+            what="a tuple (or list) of SolverOptions",
+        )
+        for position, options in enumerate(alternatives):
+            require_instance(f"retry.alternative_solvers[{position}]", options, SolverOptions)
+        object.__setattr__(self, "alternative_solvers", alternatives)
 
 
 NO_RETRY = RetryPolicy(bisections=0, alternative_solvers=())

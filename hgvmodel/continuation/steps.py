@@ -8,12 +8,24 @@ from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING
 
 from hgvmodel.errors import InputError
+from hgvmodel.phases import MultiPhaseProblem
 from hgvmodel.physics.dynamics import STATE_NAMES
 from hgvmodel.physics.planet import EARTH_THESIS, Planet
 from hgvmodel.physics.vehicle import Vehicle
 from hgvmodel.problem import GlideProblem
 from hgvmodel.solver import SolverOptions
-from hgvmodel.validation import require_int, require_number, require_positive, require_range
+from hgvmodel.validation import (
+    require_callable,
+    require_instance,
+    require_int,
+    require_mapping,
+    require_number,
+    require_optional_int,
+    require_optional_text,
+    require_positive,
+    require_range,
+    require_text,
+)
 
 if TYPE_CHECKING:
     from hgvmodel.continuation.outcome import StepOutcome
@@ -55,7 +67,12 @@ class Propagate:
     shift_to_final: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        missing = [name for name in STATE_NAMES if name not in self.initial_state]
+        require_text("step name", self.name, empty=False)
+        require_optional_int(f"step '{self.name}' number", self.number, 0, 10**9)
+        require_instance(f"step '{self.name}' vehicle", self.vehicle, Vehicle)
+        require_instance(f"step '{self.name}' planet", self.planet, Planet)
+        state = require_mapping(f"step '{self.name}' initial_state", self.initial_state)
+        missing = [name for name in STATE_NAMES if name not in state]
         if missing:
             raise InputError(f"step '{self.name}': initial_state is missing {missing}")
         # a NaN state or control made solve_ivp loop without end
@@ -66,12 +83,14 @@ class Propagate:
         if self.stop_altitude_m is not None:
             require_number(f"step '{self.name}' stop_altitude_m", self.stop_altitude_m)
         require_positive(f"step '{self.name}' final_time_s", self.final_time_s, "s")
-        for name in self.shift_to_final:
+        shifts = require_mapping(f"step '{self.name}' shift_to_final", self.shift_to_final)
+        for name, value in shifts.items():
             if name not in ("longitude", "latitude"):
                 raise InputError(
                     f"step '{self.name}': shift_to_final takes 'longitude' or 'latitude', "
                     f"got {name!r}"
                 )
+            require_number(f"step '{self.name}' shift_to_final.{name}", value)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -148,6 +167,7 @@ class Solve:
     refine: MeshRefinement | None = None
 
     def __post_init__(self) -> None:
+        self._check_types()
         given = sum(
             x is not None and x != {} for x in (self.problem, self.changes or None, self.derive)
         )
@@ -161,6 +181,21 @@ class Solve:
                 f"step '{self.name}': changes {unknown} are not GlideProblem fields; "
                 f"allowed: {sorted(allowed)}"
             )
+
+    def _check_types(self) -> None:
+        require_text("step name", self.name, empty=False)
+        where = f"step '{self.name}'"
+        require_optional_int(f"{where} number", self.number, 0, 10**9)
+        require_optional_text(f"{where} seed", self.seed, empty=False)
+        require_instance(
+            f"{where} problem", self.problem, (GlideProblem, MultiPhaseProblem), optional=True
+        )
+        require_mapping(f"{where} changes", self.changes)
+        require_callable(f"{where} derive", self.derive)
+        require_instance(f"{where} solver", self.solver, SolverOptions, optional=True)
+        require_text(f"{where} description", self.description)
+        require_mapping(f"{where} labels", self.labels)
+        require_instance(f"{where} refine", self.refine, MeshRefinement, optional=True)
 
     def problem_after(self, previous: StepOutcome | None) -> GlideProblem:
         """This step's problem, given the outcome of its seed step."""

@@ -15,7 +15,7 @@ from typing import ClassVar
 
 from hgvmodel.errors import InputError
 from hgvmodel.physics.mathns import NUMPY
-from hgvmodel.validation import require_finite, require_positive
+from hgvmodel.validation import require_bool, require_finite, require_numbers, require_positive
 
 
 class AerodynamicModel(ABC):
@@ -92,11 +92,12 @@ class PolynomialCoefficients(AerodynamicModel):
 
     def __post_init__(self) -> None:
         for name in ("lift_polynomial", "drag_polynomial"):
-            coefficients = getattr(self, name)
+            coefficients = require_numbers(f"aerodynamics.{name}", getattr(self, name))
             if len(coefficients) == 0:
                 raise InputError(f"aerodynamics.{name} needs at least one coefficient")
-            for index, value in enumerate(coefficients):
-                require_finite(f"aerodynamics.{name}[{index}]", value)
+            object.__setattr__(self, name, coefficients)
+        degrees = require_bool("aerodynamics.alpha_in_degrees", self.alpha_in_degrees)
+        object.__setattr__(self, "alpha_in_degrees", degrees)
 
     def _alpha_hat(self, angle_of_attack_rad):
         return (

@@ -30,11 +30,26 @@ import numpy as np
 
 from hgvmodel.errors import InputError
 from hgvmodel.physics.mathns import NUMPY
+from hgvmodel.validation import is_number
+
+
+def numeric_array(field: str, values) -> np.ndarray:
+    """``values`` (numbers, or nested sequences of them) as a float array; a string, a bool,
+    ``None`` or a mapping anywhere in it is an InputError naming ``field``."""
+    if isinstance(values, np.ndarray) and values.dtype.kind in "iuf":
+        return values.astype(float)
+    try:
+        array = np.asarray(values, dtype=object)
+    except ValueError:
+        array = None
+    if array is None or array.ndim == 0 or not all(is_number(v) for v in array.flat):
+        raise InputError(f"{field} must be a tuple (or nested tuples) of numbers, got {values!r}")
+    return array.astype(float)
 
 
 def check_breakpoints(field: str, knots: Sequence[float]) -> np.ndarray:
     """``knots`` as an array, if finite, strictly increasing and at least 2; else InputError."""
-    array = np.asarray(knots, dtype=float)
+    array = numeric_array(field, knots)
     if array.ndim != 1 or array.size < 2:
         raise InputError(f"{field} needs at least 2 breakpoints, got {array.size}")
     if not np.all(np.isfinite(array)):
@@ -50,7 +65,7 @@ def check_breakpoints(field: str, knots: Sequence[float]) -> np.ndarray:
 
 def check_values(field: str, values: Sequence[float], shape: tuple[int, ...]) -> np.ndarray:
     """``values`` as an array of ``shape`` with finite entries; else InputError."""
-    array = np.asarray(values, dtype=float)
+    array = numeric_array(field, values)
     if array.shape != shape:
         raise InputError(f"{field} has shape {array.shape}, the breakpoints need {shape}")
     if not np.all(np.isfinite(array)):

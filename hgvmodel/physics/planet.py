@@ -9,7 +9,7 @@ from hgvmodel import registry
 from hgvmodel.errors import InputError
 from hgvmodel.physics.atmosphere import Atmosphere, ExponentialAtmosphere
 from hgvmodel.physics.gravity import InverseSquareGravity
-from hgvmodel.validation import require_finite, require_positive
+from hgvmodel.validation import require_finite, require_instance, require_positive, require_text
 
 #: Earth's sidereal rotation rate [rad/s] (IERS: 7.292115e-5).
 EARTH_ROTATION_RATE_RAD_S = 7.292115e-5
@@ -43,7 +43,9 @@ class Planet:
     rotation_rate: float = 0.0
 
     def __post_init__(self) -> None:
+        require_text("planet.name", self.name)
         require_positive("planet.radius_m", self.radius_m, "m")
+        require_instance("planet.gravity", self.gravity, InverseSquareGravity)
         object.__setattr__(
             self, "rotation_rate", require_finite("planet.rotation_rate", self.rotation_rate)
         )

@@ -8,7 +8,7 @@ from hgvmodel import registry
 from hgvmodel.errors import InputError
 from hgvmodel.physics.aero_table import CavHCoefficients
 from hgvmodel.physics.aerodynamics import AerodynamicModel, ConstantCoefficients
-from hgvmodel.validation import require_positive
+from hgvmodel.validation import require_optional_number, require_positive, require_text
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -42,9 +42,11 @@ class Vehicle:
     wall_temperature_K: float = 300.0
 
     def __post_init__(self) -> None:
+        require_text("vehicle name", self.name)
         require_positive(f"vehicle '{self.name}' mass_kg", self.mass_kg, "kg")
         require_positive(f"vehicle '{self.name}' reference_area_m2", self.reference_area_m2, "m^2")
         require_positive(f"vehicle '{self.name}' wall_temperature_K", self.wall_temperature_K, "K")
+        require_optional_number(f"vehicle '{self.name}' nose_radius_m", self.nose_radius_m)
         if self.nose_radius_m is not None:
             require_positive(f"vehicle '{self.name}' nose_radius_m", self.nose_radius_m, "m")
         try:

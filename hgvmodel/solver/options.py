@@ -5,7 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from hgvmodel.errors import InputError
-from hgvmodel.validation import require_int, require_positive, require_range
+from hgvmodel.validation import (
+    require_bool,
+    require_int,
+    require_positive,
+    require_range,
+    require_text,
+)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -48,7 +54,9 @@ class SolverOptions:
         require_int("solver.max_iterations", self.max_iterations, 0, 10**7)
         if self.max_wall_time_s is not None:
             require_positive("solver.max_wall_time_s", self.max_wall_time_s, "s")
+        object.__setattr__(self, "warm_start", require_bool("solver.warm_start", self.warm_start))
         require_int("solver.print_level", self.print_level, 0, 12)
+        require_text("solver.linear_solver", self.linear_solver, empty=False)
         require_range("solver.mu_init", self.mu_init, 1e-12, 1e3)
         if not isinstance(self.extra, dict):
             raise InputError(f"solver.extra must be a dict of IPOPT options, got {self.extra!r}")

@@ -11,9 +11,16 @@ from pathlib import Path
 import pandas as pd
 
 from hgvmodel.analysis.verification import Verification
-from hgvmodel.continuation import Step, StepOutcome
+from hgvmodel.continuation import Propagate, Solve, Step, StepOutcome
 from hgvmodel.errors import InputError
 from hgvmodel.solver import SolverOptions
+from hgvmodel.validation import (
+    require_callable,
+    require_instance,
+    require_mapping,
+    require_text,
+    require_tuple,
+)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -37,6 +44,29 @@ class Study:
     #: steps that get a collocation-vs-re-propagation figure (``None``: every solved step)
     verification_figures: tuple[str, ...] | None = None
     summary_columns: Callable[[StepOutcome], Mapping[str, object]] | None = None
+
+    def __post_init__(self) -> None:
+        require_text("study.name", self.name, empty=False)
+        require_text("study.description", self.description)
+        steps = require_tuple("study.steps", self.steps, what="a tuple (or list) of steps")
+        for position, step in enumerate(steps):
+            require_instance(f"study.steps[{position}]", step, (Propagate, Solve))
+        object.__setattr__(self, "steps", steps)
+        require_instance("study.solver", self.solver, SolverOptions)
+        for name in ("figures", "report", "summary_columns"):
+            require_callable(f"study.{name}", getattr(self, name))
+        analyses = require_tuple("study.analyses", self.analyses, what="a tuple of functions")
+        for position, analysis in enumerate(analyses):
+            require_callable(f"study.analyses[{position}]", analysis, optional=False)
+        object.__setattr__(self, "analyses", analyses)
+        require_mapping("study.configuration", self.configuration)
+        if self.verification_figures is not None:
+            chosen = require_tuple(
+                "study.verification_figures", self.verification_figures, what="a tuple of names"
+            )
+            for name in chosen:
+                require_text("study.verification_figures item", name)
+            object.__setattr__(self, "verification_figures", chosen)
 
 
 @dataclass

@@ -25,12 +25,21 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hgvmodel import registry
+from hgvmodel.constraints import PathConstraint
 from hgvmodel.continuation.retry import RetryPolicy
 from hgvmodel.errors import InputError
 from hgvmodel.problem import GlideProblem
 from hgvmodel.solver import SolverOptions
 from hgvmodel.sweep.paths import coerce, get_value, parse_path, set_value
-from hgvmodel.validation import require_finite, require_int, require_positive
+from hgvmodel.validation import (
+    require_finite,
+    require_instance,
+    require_int,
+    require_mapping,
+    require_positive,
+    require_text,
+    require_tuple,
+)
 
 #: Most points one sweep may have.
 MAX_POINTS = 1_000_000
@@ -52,9 +61,9 @@ class Parameter:
             raise InputError(f"parameter {self.path!r}: values must be a list, got {self.values!r}")
         if not values:
             raise InputError(f"parameter {self.path!r}: values is empty (give at least one)")
-        for value in values:
+        for position, value in enumerate(values):
             if isinstance(value, int | float) and not isinstance(value, bool):
-                require_finite(f"parameter {self.path!r} value", value)
+                require_finite(f"parameter {self.path!r} values[{position}]", value)
         object.__setattr__(self, "values", values)
 
 
@@ -109,6 +118,7 @@ class Chain:
     segments: int = 1
 
     def __post_init__(self) -> None:
+        require_text("chain.along", self.along, empty=False)
         parse_path(self.along)
         require_int("chain.segments", self.segments, 1, MAX_POINTS)
 
@@ -122,6 +132,11 @@ class StudyStep:
     study: str
     step: str
     options: Mapping[str, object] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        require_text("base.study", self.study, empty=False)
+        require_text("base.step", self.step, empty=False)
+        require_mapping("base.options", self.options)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -164,12 +179,19 @@ class Sweep:
     def __post_init__(self) -> None:
         if not isinstance(self.base, GlideProblem | StudyStep):
             raise InputError(f"sweep base must be a GlideProblem or StudyStep, got {self.base!r}")
-        object.__setattr__(self, "parameters", tuple(self.parameters))
+        self._check_types()
+        parameters = require_tuple(
+            "sweep.parameters", self.parameters, what="a tuple (or list) of Parameter"
+        )
+        object.__setattr__(self, "parameters", parameters)
         if not self.parameters:
-            raise InputError("a sweep needs at least one parameter")
-        for parameter in self.parameters:
+            raise InputError("a sweep needs at least one parameter (sweep.parameters is empty)")
+        for position, parameter in enumerate(self.parameters):
             if not isinstance(parameter, Parameter | RandomParameter):
-                raise InputError(f"sweep parameter {parameter!r} is not a Parameter")
+                raise InputError(
+                    f"sweep.parameters[{position}] must be a Parameter or RandomParameter, "
+                    f"got {parameter!r}"
+                )
         paths = [parameter.path for parameter in self.parameters]
         repeated = sorted({path for path in paths if paths.count(path) > 1})
         if repeated:
@@ -189,7 +211,31 @@ class Sweep:
                 f"the sweep has {math.prod(self.shape())} points; at most {MAX_POINTS}"
             )
 
+    def _check_types(self) -> None:
+        require_text("sweep.name", self.name)
+        require_text("sweep.start", self.start)
+        require_instance("sweep.chain", self.chain, Chain, optional=True)
+        require_instance("sweep.retry", self.retry, RetryPolicy)
+        if self.solver is not None and not isinstance(self.solver, SolverOptions | Mapping):
+            raise InputError(
+                "sweep.solver must be SolverOptions or a mapping of its fields, "
+                f"got {self.solver!r}"
+            )
+        constraints = require_tuple(
+            "sweep.path_constraints",
+            self.path_constraints,
+            what="a tuple (or list) of path constraints or {'type': ...} tables",
+        )
+        for position, constraint in enumerate(constraints):
+            if not isinstance(constraint, PathConstraint | Mapping):
+                raise InputError(
+                    f"sweep.path_constraints[{position}] must be a path constraint or a "
+                    f"{{'type': ...}} table, got {constraint!r}"
+                )
+        object.__setattr__(self, "path_constraints", constraints)
+
     def _check_random(self) -> None:
+        require_int("random.samples", self.samples, 0, MAX_POINTS)
         randoms = [p.path for p in self.parameters if isinstance(p, RandomParameter)]
         if randoms:
             require_int("random.samples", self.samples, 1, MAX_POINTS)

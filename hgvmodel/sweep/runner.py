@@ -50,6 +50,7 @@ from hgvmodel.sweep.tasks import (
     run_chain,
     warm_up,
 )
+from hgvmodel.validation import require_bool, require_callable, require_instance
 
 
 @dataclass
@@ -102,6 +103,9 @@ def run_sweep(
     here. ``fresh=True`` recomputes every point (and the base).
     """
     started = time.perf_counter()
+    require_instance("run_sweep sweep", sweep, Sweep)
+    require_bool("run_sweep fresh", fresh)
+    require_callable("run_sweep progress", progress)
     say = progress or (lambda message: None)
     check_cluster_arguments(scheduler, workers)
     base_plan = plan(sweep)
