@@ -6,7 +6,8 @@ A step's *key* hashes everything its result depends on: the step's problem (or p
 settings), the solver options, its seed step's key and the hgvmodel version. A stored step is
 reused only if its key matches, so a changed configuration invalidates exactly the steps it
 affects (and, through the seed keys, every step downstream). A truncated or corrupted file
-(bad JSON, wrong checksum, inconsistent arrays) is reported and the step is recomputed.
+(bad JSON, wrong checksum, arrays of inconsistent lengths or with non-finite values, fields of
+the wrong type) is reported and the step is recomputed.
 """
 
 from __future__ import annotations
@@ -81,6 +82,9 @@ def _trajectory(payload: dict) -> Trajectory:
         phases = payload["phases"]
         return PhasedTrajectory.join([p["name"] for p in phases], [_trajectory(p) for p in phases])
     boundaries = payload["element_boundaries"]
+    arrays = [payload["time"], *payload["states"].values(), *payload["controls"].values()]
+    if not all(np.all(np.isfinite(np.asarray(values, dtype=float))) for values in arrays):
+        raise ValueError("the trajectory has non-finite values")
     return Trajectory(
         time=np.array(payload["time"]),
         states={k: np.array(v) for k, v in payload["states"].items()},
@@ -177,13 +181,12 @@ class StepStore:
             problem = problem.with_changes(
                 mesh=replace(problem.mesh, elements=len(edges) - 1, element_boundaries=edges)
             )
-        origin = record["model_origin"]
         return StepOutcome(
             index=index,
             number=step.number if step.number is not None else index,
             name=step.name,
-            kind=StepKind(record["kind"]),
-            status=parse_status(record["status"]),
+            kind=record["kind"],
+            status=record["status"],
             message=record["message"],
             wall_time_s=record["wall_time_s"],
             trajectory=trajectory,
@@ -192,7 +195,7 @@ class StepStore:
             problem=problem,
             solve=record["solve"],
             model=None,
-            model_origin=ModelOrigin(origin) if origin else None,
+            model_origin=record["model_origin"],
             description=getattr(step, "description", ""),
             seed=seed.name if seed is not None else "",
             labels=dict(getattr(step, "labels", {})),
@@ -223,8 +226,12 @@ class StepStore:
                 _trajectory(payload["trajectory"]) if payload["trajectory"] is not None else None
             )
             record["solve"] = _solve_result(dict(payload["solve"])) if payload["solve"] else None
+            record["kind"] = StepKind(payload["kind"])
+            record["status"] = parse_status(payload["status"])
+            origin = payload["model_origin"]
+            record["model_origin"] = ModelOrigin(origin) if origin else None
             return record
-        except (OSError, ValueError, KeyError, TypeError) as error:  # damaged: not a valid step
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:  # damaged
             warnings.warn(
                 f"stored step {path} is unreadable ({type(error).__name__}: {error}); "
                 "recomputing it",
