@@ -139,6 +139,8 @@ def _sweep(arguments) -> int:
     from hgvmodel.sweep import load_sweep, run_sweep
 
     out = Path(_out(arguments))
+    if not arguments.spec.strip():
+        raise InputError("SPEC.toml must name a sweep file, got ''")
     if arguments.scheduler is not None and not arguments.scheduler.strip():
         raise InputError("--scheduler must be an address like tcp://host:8786, got ''")
     sweep = load_sweep(Path(arguments.spec))

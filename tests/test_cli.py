@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -68,3 +69,44 @@ def test_bad_input_exits_2_without_traceback(arguments, message, tmp_path):
     assert completed.returncode == 2
     assert message in completed.stderr
     assert "Traceback" not in completed.stderr
+
+
+SPEC = str(Path(__file__).parents[1] / "examples" / "sweeps" / "shuttle_heat_limit.toml")
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (["study", "shuttle", "--max-solve-seconds", "abc"], "invalid float value: 'abc'"),
+        (
+            ["study", "shuttle", "--max-solve-seconds", "nan"],
+            "--max-solve-seconds must be a finite",
+        ),
+        (
+            ["study", "shuttle", "--max-solve-seconds", "inf"],
+            "--max-solve-seconds must be a finite",
+        ),
+        (["study", "shuttle", "--max-solve-seconds", "-1"], "--max-solve-seconds must be > 0 s"),
+        (["study", "shuttle", "--steps", ""], "--steps must look like 'N' or 'A-B'"),
+        (["study", "shuttle", "--case", "bogus"], "shuttle case must be one of"),
+        (["study", "shuttle", "--out", ""], "--out must name a folder, got ''"),
+        (["study", "shuttle"], "the following arguments are required: --out"),
+        (["sweep", SPEC, "--workers", "1.5"], "invalid int value: '1.5'"),
+        (["sweep", SPEC, "--workers", "0"], "--workers = 0 is outside the allowed range"),
+        (["sweep", SPEC, "--scheduler", ""], "--scheduler must be an address"),
+        (["sweep", "", "--out", "x"], "SPEC.toml must name a sweep file, got ''"),
+        (["frobnicate"], "invalid choice: 'frobnicate'"),
+    ],
+)
+def test_a_bad_flag_is_one_line_and_exit_2(arguments, message, capsys, tmp_path, monkeypatch):
+    """In process, before anything is solved or written (argparse's usage dump included)."""
+    monkeypatch.chdir(tmp_path)
+    if "--out" not in arguments and arguments[0] != "frobnicate" and len(arguments) > 2:
+        arguments = [*arguments, "--out", str(tmp_path / "out")]
+    try:
+        code = main(arguments)
+    except SystemExit as exit:  # argparse
+        code = exit.code
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and message in err, err
+    assert not (tmp_path / "out").exists()

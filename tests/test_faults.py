@@ -534,3 +534,27 @@ def test_an_unusable_out_is_one_line_exit_2_before_anything_runs(
     assert captured.err.count("\n") == 1 and message in captured.err, captured.err
     assert "starting" not in captured.out  # nothing was solved
     assert _files(tmp_path) == before  # nothing was written
+
+
+class _NoPermission:
+    """``os`` for the folder lock, whose ``os.open`` fails as in a folder the user may not
+    write to (root may write anywhere, so this is simulated)."""
+
+    def __getattr__(self, name):
+        return getattr(os, name)
+
+    def open(self, path, *arguments):
+        raise PermissionError(errno.EACCES, "Permission denied", str(path))
+
+
+def test_a_folder_without_write_permission_is_one_line_exit_2(tmp_path, monkeypatch, capsys):
+    from hgvmodel.study import lock
+
+    monkeypatch.setattr(lock, "os", _NoPermission())
+    code = main(["study", "shuttle", "--no-figures", "--out", str(tmp_path)])
+    captured = capsys.readouterr()
+    assert code == 2
+    assert (
+        captured.err == f"error: --out {str(tmp_path)!r}: cannot write there (Permission denied)\n"
+    )
+    assert "starting" not in captured.out and _files(tmp_path) == set()

@@ -104,7 +104,8 @@ def _local(count: int):
     try:
         client = Client(cluster)
         try:
-            client.register_plugin(ignore_interrupts())
+            register = getattr(client, "register_plugin", None) or client.register_worker_plugin
+            register(ignore_interrupts())
             yield client
         finally:
             client.close()
