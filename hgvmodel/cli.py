@@ -11,17 +11,24 @@
 A study resumes by default: finished steps stored in OUT/steps are loaded when their
 configuration is unchanged; a sweep likewise reuses the points stored in OUT/points.
 
-Bad input exits with code 2 and a one-line message (no traceback); a study with a step that
-did not converge, or a sweep with a point that did not, exits with code 1 after writing what
-it has; so does one with a converged step (point) whose re-propagation error exceeds the
-tolerance, unless ``--accept-unverified`` is given (the steps are named either way).
+Bad input exits with code 2 and a one-line message (no traceback): an unusable ``--out``
+too (a file, a path under a file, ``/proc/...``, a read-only file system, ``""``), before
+anything is solved. A study with a step that did not converge, or a sweep with a point that
+did not, exits with code 1 after writing what it has; so does one with a converged step
+(point) whose re-propagation error exceeds the tolerance, unless ``--accept-unverified`` is
+given (the steps are named either way), and a full disk (one line naming the file: rerun the
+same command once space is freed). SIGINT (Ctrl-C) or SIGTERM stops the run after the step
+in flight is stored (a second one: at once), says how to resume and exits with code 130 or
+143.
 """
 
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 #: The re-propagation tolerance (``hgvmodel.analysis.verification.VERIFY_TOLERANCE``; written
@@ -116,10 +123,14 @@ def _study(arguments) -> int:
         raise InputError(
             f"study '{arguments.name}' does not take {sorted(options)}: {error}"
         ) from None
-    out = Path(arguments.out)
+    out = Path(_out(arguments))
+    if arguments.max_solve_seconds is not None:
+        from hgvmodel.validation import require_positive
+
+        require_positive("--max-solve-seconds", arguments.max_solve_seconds, "s")
     result = run_study(
         study,
-        out,
+        arguments.out,
         steps=arguments.steps,
         figures=not arguments.no_figures,
         fresh=arguments.fresh,
@@ -151,12 +162,21 @@ def _study(arguments) -> int:
 
 
 def _sweep(arguments) -> int:
+    from hgvmodel.errors import InputError
     from hgvmodel.sweep import load_sweep, run_sweep
 
+    out = Path(_out(arguments))
+    if not arguments.spec.strip():
+        raise InputError("SPEC.toml must name a sweep file, got ''")
+    if arguments.scheduler is not None and not arguments.scheduler.strip():
+        raise InputError("--scheduler must be an address like tcp://host:8786, got ''")
     sweep = load_sweep(Path(arguments.spec))
-    out = Path(arguments.out)
     result = run_sweep(
-        sweep, out, scheduler=arguments.scheduler, workers=arguments.workers, fresh=arguments.fresh
+        sweep,
+        arguments.out,
+        scheduler=arguments.scheduler,
+        workers=arguments.workers,
+        fresh=arguments.fresh,
     )
     print(f"wrote {out / 'sweep.parquet'}, {out / 'sweep.csv'} ({len(result.table)} points)")
     errors = {}
@@ -188,8 +208,29 @@ def _accept_unverified(command) -> None:
     )
 
 
+def _out(arguments) -> str:
+    """``--out``, if it names something (``--out ""`` would be the current folder)."""
+    from hgvmodel.errors import InputError
+
+    if not arguments.out.strip():
+        raise InputError(f"--out must name a folder, got {arguments.out!r} (use '.' for this one)")
+    return arguments.out
+
+
+def resume_command(argv: list[str]) -> str:
+    """The command that resumes the run of ``argv``: the same one, without ``--fresh``."""
+    return shlex.join(["hgv", *(argument for argument in argv if argument != "--fresh")])
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a bad flag reported in one line (exit code 2, no usage dump)."""
+
+    def error(self, message: str):
+        self.exit(2, f"error: {message} (see {self.prog} --help)\n")
+
+
 def parser() -> argparse.ArgumentParser:
-    main = argparse.ArgumentParser(
+    main = _Parser(
         prog="hgv", description="Hypersonic glide trajectory optimization with continuation."
     )
     commands = main.add_subparsers(dest="command", required=True)
@@ -252,27 +293,58 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
     arguments = parser().parse_args(argv)
     from hgvmodel.errors import (
         InputError,
+        Interrupted,
         PluginError,
         SolverStackError,
+        StorageError,
         UnverifiedSolutionWarning,
     )
+    from hgvmodel.interrupts import handle_signals
 
     try:
-        with warnings.catch_warnings():  # the command reports unverified solutions itself
+        with handle_signals(), _one_line_warnings(), warnings.catch_warnings():
+            # the command reports unverified solutions itself
             warnings.simplefilter("ignore", UnverifiedSolutionWarning)
             return arguments.run(arguments)
     except InputError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
-    except PluginError as error:
+    except (PluginError, StorageError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
     except SolverStackError as error:
         print(f"error: {error}", file=sys.stderr)
         return 3
+    except Interrupted as interrupt:
+        return _interrupted(arguments, argv, interrupt)
+
+
+@contextmanager
+def _one_line_warnings():
+    """Warnings (a damaged stored file, a stale lock taken over) as ``warning: ...`` lines,
+    without the source line Python adds."""
+    import warnings
+
+    previous = warnings.formatwarning
+    warnings.formatwarning = lambda message, *details, **more: f"warning: {message}\n"
+    try:
+        yield
+    finally:
+        warnings.formatwarning = previous
+
+
+def _interrupted(arguments, argv: list[str], interrupt) -> int:
+    """One line: what stopped the run, what is kept where, how to resume."""
+    out = getattr(arguments, "out", None)
+    what = "points" if arguments.command == "sweep" else "steps"
+    kept = f"; the finished {what} are stored in {out}" if out else ""
+    resume = f"; resume with: {resume_command(argv)}" if out else ""
+    print(f"hgv: {interrupt}{kept}{resume}", file=sys.stderr, flush=True)
+    return interrupt.exit_code
 
 
 if __name__ == "__main__":

@@ -29,7 +29,7 @@ def test_direction_is_a_continuation_parameter_of_the_objective():
     assert registry.objectives.get("projected_range").continuation_parameters == ("direction_deg",)
     assert first.structure_key() == other.structure_key()
     assert first.multiplier_key() == other.multiplier_key()
-    crossrange = first.with_changes(objective="crossrange")
+    crossrange = first.with_changes(objective="crossrange", objective_options={})
     assert crossrange.structure_key() != first.structure_key()
 
 
