@@ -1,17 +1,23 @@
-"""Keep Pyomo from importing SciPy modules that hgvmodel does not use.
+"""Keep hgvmodel's processes from importing what they do not use.
 
-When SciPy is imported (by hgvmodel's propagation, or by PyNumero), Pyomo's import hook for
-``scipy`` also imports ``scipy.stats``, ``scipy.spatial`` and ``scipy.integrate``
-(``pyomo.common.dependencies._finalize_scipy``); ``scipy.stats`` alone costs ~0.3 s of every
-process here. :func:`skip_pyomo_scipy_extras` replaces that hook's callback by one that
-imports only ``scipy.sparse`` (what PyNumero needs); the other modules still load on first use
-(SciPy loads its submodules lazily). It touches Pyomo internals, so any surprise leaves
-Pyomo's behaviour as it is.
+:func:`skip_pyomo_scipy_extras` -- when SciPy is imported (by hgvmodel's propagation, or by
+PyNumero), Pyomo's import hook for ``scipy`` also imports ``scipy.stats``, ``scipy.spatial``
+and ``scipy.integrate`` (``pyomo.common.dependencies._finalize_scipy``); ``scipy.stats`` alone
+costs ~0.3 s of every process here. This replaces that hook's callback by one that imports
+only ``scipy.sparse`` (what PyNumero needs); the other modules still load on first use (SciPy
+loads its submodules lazily). It touches Pyomo internals, so any surprise leaves Pyomo's
+behaviour as it is.
+
+:func:`pyomo_core` -- hgvmodel models with ``pyomo.core`` and needs two of Pyomo's plugins
+(Pyomo.DAE's collocation transformation, the NL writer PyNumero writes with);
+``import pyomo.environ`` imports the plugins of every Pyomo package (solvers, GDP, MindtPy,
+APPSI, ...), ~0.2 s of CPU per process here.
 """
 
 from __future__ import annotations
 
 import sys
+from functools import cache
 
 
 def _only_sparse(module, available) -> None:
@@ -33,3 +39,21 @@ def skip_pyomo_scipy_extras() -> bool:
         return bool(indicators)
     except (ImportError, AttributeError):
         return False
+
+
+@cache
+def pyomo_core():
+    """``pyomo.core`` (the modelling components and functions hgvmodel uses, the same
+    objects ``pyomo.environ`` exports), with the ``dae.collocation`` transformation and the
+    ``nl`` writer registered as ``pyomo.environ`` registers them. A later
+    ``import pyomo.environ`` (a user's, a plugin's) registers the same classes again."""
+    import pyomo.core
+    import pyomo.dae.plugins.colloc  # noqa: F401  registers "dae.collocation"
+    from pyomo.opt import WriterFactory
+    from pyomo.repn.plugins import nl_writer  # noqa: F401  registers "nl_v2"
+
+    if "nl" not in WriterFactory:  # as pyomo.repn.plugins.load(): "nl" is the v2 writer
+        WriterFactory.register("nl", "Generate the corresponding AMPL NL file.")(
+            WriterFactory.get_class("nl_v2")
+        )
+    return pyomo.core

@@ -74,8 +74,7 @@ Programming*, 2nd ed., SIAM (2010), Example 6.1, pp. 247-256.
 from __future__ import annotations
 
 import math
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from hgvmodel.constraints import HeatRateLimit
 from hgvmodel.continuation import Solve
@@ -88,6 +87,9 @@ from hgvmodel.physics.vehicle import Vehicle
 from hgvmodel.problem import BoundaryConditions, Bounds, GlideProblem, Mesh
 from hgvmodel.units import BTU_PER_FT2_S_W_M2, FOOT_M, RAD_PER_DEG, SLUG_PER_FT3_KG_M3
 from hgvmodel.validation import require_int
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: 1 slug [kg], consistent with the density conversion: (slug/ft^3 -> kg/m^3) * ft^3.
 SLUG_KG = SLUG_PER_FT3_KG_M3 * FOOT_M**3
@@ -288,6 +290,8 @@ def figures(result, folder) -> list:
 
 def comparison(result) -> pd.DataFrame:
     """Our optimum beside Betts' for each solved case."""
+    import pandas as pd
+
     rows = []
     for outcome in result.outcomes:
         reference = BETTS_OPTIMUM[outcome.labels["case"]]

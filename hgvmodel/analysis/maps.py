@@ -5,11 +5,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from hgvmodel.analysis.plotting import axis_label, figure_axes, nonempty_frames
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def plot_ground_track(

@@ -43,9 +43,9 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from hgvmodel.analysis.verification import Verification, verify
 from hgvmodel.errors import InputError
@@ -55,6 +55,9 @@ from hgvmodel.trajectory import Trajectory
 from hgvmodel.transcription import build_model, trajectory_from_model
 from hgvmodel.transcription.collocation import minimum_element_width
 from hgvmodel.validation import require_finite, require_int
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Most pieces one element is split into in one pass.
 MAX_PIECES = 8
@@ -302,6 +305,8 @@ class _History:
         return check
 
     def result(self, status: str, tolerance: float) -> RefinementResult:
+        import pandas as pd
+
         history = pd.DataFrame(self.rows, columns=list(HISTORY_COLUMNS))
         result = RefinementResult(status, tolerance, history, self.meshes, self.element_errors)
         if self.best is not None:

@@ -9,7 +9,6 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from hgvmodel.errors import InputError
 from hgvmodel.physics.dynamics import STATE_NAMES, Controls, State, state_derivatives
@@ -44,6 +43,8 @@ def propagate(
 
     Returns a :class:`Trajectory` sampled at ``samples`` equally spaced times.
     """
+    from scipy.integrate import solve_ivp  # SciPy's integrators load on first use
+
     missing = [name for name in STATE_NAMES if name not in initial_state]
     if missing:
         raise InputError(f"initial_state is missing {missing}; needs {list(STATE_NAMES)}")

@@ -10,10 +10,9 @@ from __future__ import annotations
 import math
 import warnings
 from collections.abc import Collection
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
-import pandas as pd
 
 from hgvmodel import errors, registry
 from hgvmodel.analysis.rate_limits import rate_report
@@ -35,6 +34,9 @@ from hgvmodel.physics.vehicle import Vehicle
 from hgvmodel.trajectory import PhasedTrajectory, Trajectory
 from hgvmodel.transcription.collocation import cumulative_integral
 from hgvmodel.units import DEG_PER_RAD
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def heat_rates(
@@ -100,6 +102,8 @@ def trajectory_frame(trajectory: Trajectory, vehicle: Vehicle, planet: Planet) -
     other with a ``phase`` column, time from the first phase's start and heat loads summed
     through the phases; ``vehicle`` is then one vehicle or one per phase.
     """
+    import pandas as pd
+
     if isinstance(trajectory, PhasedTrajectory):
         return _phased_frame(trajectory, vehicle, planet)
     states, controls = trajectory.states, trajectory.controls
@@ -142,6 +146,8 @@ def trajectory_frame(trajectory: Trajectory, vehicle: Vehicle, planet: Planet) -
 
 
 def _phased_frame(trajectory: PhasedTrajectory, vehicle, planet: Planet) -> pd.DataFrame:
+    import pandas as pd
+
     vehicles = vehicle if isinstance(vehicle, list | tuple) else [vehicle] * len(trajectory.parts)
     frames, offset, loads = [], 0.0, {}
     for name, part, part_vehicle in zip(

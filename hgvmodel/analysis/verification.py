@@ -19,7 +19,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from hgvmodel.errors import InputError
 from hgvmodel.physics.dynamics import STATE_NAMES, STATE_UNITS, Controls, State, state_derivatives
@@ -184,6 +183,8 @@ class _Repropagation:
         return np.array(state_derivatives(state, controls, self.vehicle, self.planet, xp=SCALAR))
 
     def _solve(self, start, end, state, t_eval):
+        from scipy.integrate import solve_ivp  # SciPy's integrators load on first use
+
         return solve_ivp(
             self.rhs,
             (start, end),

@@ -29,6 +29,7 @@ from typing import ClassVar
 import numpy as np
 
 from hgvmodel.errors import InputError, PluginError
+from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.physics.mathns import NUMPY, PYOMO
 
 #: Model attribute listing the full names of parameters that appear only in constraint bounds.
@@ -147,7 +148,7 @@ class PathConstraint(ABC):
     # -- the model ---------------------------------------------------------------------
     def add_to(self, model, context):
         """Add this constraint's block to ``model`` (before the model is initialized)."""
-        import pyomo.environ as pyo
+        pyo = pyomo_core()
 
         block = pyo.Block(concrete=True)
         model.add_component(self.name, block)
@@ -205,7 +206,7 @@ class PathConstraint(ABC):
     def check_at_guess(self, model) -> None:
         """Raise :class:`~hgvmodel.errors.PluginError` if ``g`` is not finite at the model's
         current values (NaN would stall IPOPT)."""
-        import pyomo.environ as pyo
+        pyo = pyomo_core()
 
         block = self.block(model)
         rows = list(block.rows.values())

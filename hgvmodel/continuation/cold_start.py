@@ -9,13 +9,15 @@ outcomes beside the continuation path that reached it.
 from __future__ import annotations
 
 import time
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from hgvmodel.analysis.results import euclidean_range_m
 from hgvmodel.continuation.outcome import StepKind, StepOutcome
 from hgvmodel.solver import SolverOptions, solve
 from hgvmodel.transcription import build_model, default_guess, trajectory_from_model
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def compare_cold_starts(
@@ -29,6 +31,8 @@ def compare_cold_starts(
     ``path`` is the chain of solve steps that led to ``target`` (its iterations and times are
     summed); ``step0`` supplies the propagated guess.
     """
+    import pandas as pd
+
     solver = solver or SolverOptions()
     problem = target.problem
     rows = [

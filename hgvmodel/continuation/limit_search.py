@@ -12,8 +12,7 @@ frontier limit -> range, flight time, heat load.
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from hgvmodel.analysis.results import summary_row
 from hgvmodel.continuation.manager import ContinuationManager
@@ -23,6 +22,9 @@ from hgvmodel.continuation.steps import Solve
 from hgvmodel.errors import InputError
 from hgvmodel.solver import SolverOptions
 from hgvmodel.validation import require_int, require_range
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -63,6 +65,8 @@ def lowest_limit(
     Returns one row per trial (summary columns plus ``trial``, ``step_fraction``,
     ``accepted``); the last accepted row holds the lowest enforceable limit found.
     """
+    import pandas as pd
+
     settings = settings or LimitSearch()
     limit = _limit_of(seed, model_name)
     if not seed.usable:

@@ -14,6 +14,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from hgvmodel.lean_imports import pyomo_core
+
 NUMPY = SimpleNamespace(
     exp=np.exp,
     log=np.log,
@@ -40,7 +42,7 @@ SCALAR = SimpleNamespace(
 
 
 def _pyomo_namespace() -> SimpleNamespace:
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     def where(condition, if_true, if_false):
         # an if-then-else node of the NL file: IPOPT sees the derivatives of the branch taken,

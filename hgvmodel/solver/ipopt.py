@@ -14,6 +14,7 @@ from functools import cache
 
 import numpy as np
 
+from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.solver.options import SolverOptions
 from hgvmodel.solver.result import IPOPT_STATUS, Multipliers, SolveResult, SolveStatus
 from hgvmodel.solver.stack import require_stack
@@ -162,7 +163,7 @@ def _objective(model, info) -> float:
     component = getattr(model, "objective_value", None)
     if component is None:
         return float(info["obj_val"])
-    from pyomo.environ import value
+    value = pyomo_core().value
 
     return float(value(component))
 

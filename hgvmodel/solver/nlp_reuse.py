@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hgvmodel.lean_imports import pyomo_core
+
 _RECORD = "_hgv_nlp_record"
 
 
@@ -74,7 +76,7 @@ def structure_signature(model, variables: list, constraints: list) -> tuple:
     """What fixes the NL file apart from bounds: fixed variables and their values, active
     constraints and objectives, and mutable parameters other than the bound parameters.
     ``variables`` and ``constraints`` are the model's (see :func:`_components`)."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     bound_parameters = getattr(model, "hgv_bound_parameters", frozenset())
     fixed = tuple((v.name, v.value) for v in variables if v.fixed)
@@ -155,7 +157,7 @@ class ReusedNLP:
 
 def _components(model) -> tuple[list, list]:
     """The model's variables and active constraints, in declaration order."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     return (
         list(model.component_data_objects(pyo.Var)),

@@ -7,13 +7,15 @@ import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from hgvmodel.analysis.verification import Verification
 from hgvmodel.continuation import Step, StepOutcome
 from hgvmodel.errors import InputError
 from hgvmodel.solver import SolverOptions
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -9,13 +9,15 @@ import sys
 import time
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from hgvmodel.continuation.store import StepStore, folder_name
 from hgvmodel.storage import atomic_write_csv, atomic_write_json
 from hgvmodel.study.definition import StudyResult
 from hgvmodel.study.parallel import fork_pool
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def write_steps(result: StudyResult, store: StepStore) -> None:
@@ -35,6 +37,8 @@ def store_analyses(out: Path, key: str, tables: dict[str, pd.DataFrame]) -> None
 
 def load_analyses(out: Path, key: str) -> dict[str, pd.DataFrame] | None:
     """Tables of an earlier run of the same analyses on the same steps, if intact."""
+    import pandas as pd
+
     try:
         record = json.loads((out / "tables" / "analyses.json").read_text())
         if record["key"] != key:
@@ -163,6 +167,8 @@ def merged_summary(path: Path, summary: pd.DataFrame, positions: dict[str, int])
     ``path``: its rows replace the stored rows of the same steps, the other stored rows of
     the study's steps are kept, in the study's order. A missing or unreadable stored summary
     leaves ``summary`` as it is."""
+    import pandas as pd
+
     try:
         stored = pd.read_csv(path)
     except (OSError, ValueError):

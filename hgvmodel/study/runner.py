@@ -18,8 +18,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from hgvmodel.analysis.results import phase_vehicles, summary_row, trajectory_frame
 from hgvmodel.analysis.verification import Verification, verify
@@ -39,6 +38,9 @@ from hgvmodel.study.outputs import (
 )
 from hgvmodel.study.parallel import map_in_pool
 from hgvmodel.validation import require_positive
+
+if TYPE_CHECKING:
+    pass
 
 
 def run_study(
@@ -123,6 +125,8 @@ def _with_solve_cap(
 
 def _post_process(study: Study, outcomes: list[StepOutcome]) -> StudyResult:
     """Verify every solved step (on the spare cores) and tabulate every step."""
+    import pandas as pd
+
     solved = [o for o in outcomes if o.trajectory is not None and o.kind == StepKind.SOLVE]
     checks = map_in_pool(
         _verify_outcome, [(o.trajectory, phase_vehicles(o), o.planet) for o in solved]

@@ -61,6 +61,7 @@ import numpy as np
 
 from hgvmodel import registry
 from hgvmodel.errors import PluginError
+from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.physics.dynamics import STATE_NAMES
 from hgvmodel.problem import GlideProblem
 from hgvmodel.trajectory import Trajectory
@@ -96,7 +97,7 @@ def build_model(problem: GlideProblem, guess: Trajectory | None = None):
 
 
 def _build_model(problem: GlideProblem, guess: Trajectory | None):
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     model = pyo.ConcreteModel(name=f"glide[{problem.vehicle.name}, {problem.objective}]")
     context = build_phase(model, problem)
@@ -111,7 +112,8 @@ def build_phase(model, problem: GlideProblem) -> TranscriptionContext:
     phase's ``Block``): time set, variables, collocation, control rates, path constraints,
     control ties. Returns the context the objective is built on."""
     import pyomo.dae as dae
-    import pyomo.environ as pyo
+
+    pyo = pyomo_core()
 
     mesh = problem.mesh
     model.tau = dae.ContinuousSet(
@@ -171,7 +173,7 @@ def clone_model(model):
 def check_plugins_at_guess(model, problem: GlideProblem) -> None:
     """Plugins must give finite values at the initial guess (NaN would stall IPOPT): the
     objective and every path constraint, each error naming whose code is at fault."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     try:
         value = pyo.value(model.objective.expr, exception=False)

@@ -13,6 +13,7 @@ import numpy as np
 
 from hgvmodel import registry
 from hgvmodel.errors import InputError
+from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.physics.dynamics import (
     STATE_NAMES,
     STATE_UNITS,
@@ -185,7 +186,7 @@ class TranscriptionContext:
         them (measured, Betts' shuttle in two phases of 25 elements: 249.7 kW/m^2 at the
         nodes, 255.1 between them).
         """
-        import pyomo.environ as pyo
+        pyo = pyomo_core()
 
         model = self.model
         holder = model if holder is None else holder

@@ -47,6 +47,7 @@ from math import comb
 import numpy as np
 
 from hgvmodel.constraints.base import BOUND_PARAMETERS
+from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.physics.dynamics import rate_name
 from hgvmodel.problem import GlideProblem
 from hgvmodel.trajectory import Trajectory
@@ -58,7 +59,7 @@ from hgvmodel.transcription.equations import add_continuity_rows, add_control_en
 def add_control_rates(context: TranscriptionContext) -> None:
     """Add the components listed above for every control in ``problem.control_rates`` (none
     without it). Call after discretization, before the control ties."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     model, problem = context.model, context.problem
     names = rate_controls(problem)
@@ -78,7 +79,7 @@ def add_control_rates(context: TranscriptionContext) -> None:
 
 def _add_rate_rows(model, mesh: ElementIndex, name: str) -> None:
     """``ode_<name>``: ``d name / dt == name_rate`` at every collocation point."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     control, rate = model.component(name), model.component(rate_name(name))
 
@@ -107,7 +108,7 @@ def bernstein_matrix(nodes) -> np.ndarray:
 
 def _add_hull_rows(model, mesh: ElementIndex, rate: str, bounds: tuple[float, float]) -> None:
     """``<rate>_hull``, with its bound parameters ``<rate>_lower`` and ``<rate>_upper``."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     matrix = bernstein_matrix(mesh.tau_points[1:])  # the ncp collocation points in (0, 1]
     rows = [i for i, row in enumerate(matrix) if not _is_unit(row)]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from hgvmodel import registry
+from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.physics.dynamics import STATE_NAMES, STATE_UNITS
 from hgvmodel.transcription.collocation import ElementIndex
 from hgvmodel.transcription.context import (
@@ -46,7 +47,7 @@ def add_collocation_equations(context: TranscriptionContext) -> None:
 
 def _add_ode_rows(context: TranscriptionContext, mesh: ElementIndex, name: str) -> None:
     """``ode_<name>``: the collocation equations of state ``name``."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     model = context.model
     state = getattr(model, name)
@@ -63,7 +64,7 @@ def _add_ode_rows(context: TranscriptionContext, mesh: ElementIndex, name: str) 
 
 def add_continuity_rows(model, mesh: ElementIndex, name: str) -> None:
     """``continuity_<name>`` (Legendre): the state at an element's end is its polynomial's."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     state, points, afinal = getattr(model, name), mesh.points, mesh.afinal
 
@@ -79,7 +80,7 @@ def add_continuity_rows(model, mesh: ElementIndex, name: str) -> None:
 def add_control_end_rows(model, mesh: ElementIndex, names) -> None:
     """``end_<name>`` (Legendre) for each control variable in ``names``: its value at an
     element's end is its polynomial through the element's collocation points."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     points, ncp = mesh.points, mesh.ncp
     nodes = np.asarray(mesh.tau_points[1:], dtype=float)  # the ncp Gauss points in (0, 1)
@@ -104,7 +105,7 @@ def add_control_end_rows(model, mesh: ElementIndex, names) -> None:
 def add_initial_control_ties(model, controls: tuple[str, ...]) -> None:
     """``initial_<control>``: a control at ``tau = 0`` equals its value at the first
     collocation point (Radau collocation leaves it free there)."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     tau = list(model.tau)
     first_collocation = tau[1]
@@ -121,7 +122,7 @@ def add_objective(context: TranscriptionContext) -> None:
     """``objective_value`` (the plugin's quantity over its scale, negated if maximized), the
     optional ``control_smoothing`` term (over the control variables: a rate in the place of a
     control that is a state), and ``objective``, their sum, minimized."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     model, problem = context.model, context.problem
     plugin = registry.objectives.create(problem.objective, **problem.objective_options)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from hgvmodel.errors import InputError
+from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.physics.dynamics import STATE_NAMES, STATE_UNITS, rate_name
 from hgvmodel.physics.mathns import NUMPY
 from hgvmodel.problem import GlideProblem
@@ -149,7 +150,7 @@ def initialize_peak(holder, blocks) -> None:
     """A min-max objective's ``peak`` variable (on ``holder``, see
     :meth:`~.context.TranscriptionContext.peak`) at the largest value of its quantity over
     the nodes of ``blocks``, from their current values: the rows hold at the start."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     peak = holder.find_component("peak")
     rows = [block.find_component("peak_quantity") for block in blocks]

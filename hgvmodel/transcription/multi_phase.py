@@ -27,6 +27,7 @@ import numpy as np
 from hgvmodel import registry
 from hgvmodel.constraints.base import BOUND_PARAMETERS
 from hgvmodel.errors import InputError, PluginError
+from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.phases import MultiPhaseProblem
 from hgvmodel.physics.dynamics import STATE_NAMES, unit_chord_squared
 from hgvmodel.physics.mathns import NUMPY, PYOMO
@@ -97,7 +98,7 @@ class MultiPhaseContext:
 
 def build_multi_phase_model(problem: MultiPhaseProblem, guess: Trajectory | None):
     """The linked model of ``problem``, initialized from ``guess`` (see the module docstring)."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     names = ", ".join(phase.name for phase in problem.phases)
     model = pyo.ConcreteModel(name=f"glide[multi-phase: {names}; {problem.objective}]")
@@ -120,7 +121,7 @@ def _ends(block):
 def _add_links(model, problem: MultiPhaseProblem) -> None:
     """``link_<name>[k]``: continuity of every state (and control, if asked) across the
     boundary after phase ``k``."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     boundaries = range(len(problem.phases) - 1)
     names = list(STATE_NAMES)
@@ -140,7 +141,7 @@ def _add_links(model, problem: MultiPhaseProblem) -> None:
 def _add_waypoints(model, problem: MultiPhaseProblem) -> None:
     """A waypoint within a radius: the squared chord [m^2] from the phase's final ground point
     to it, over the waypoint's scale, ``<=`` the radius' squared chord (a Param in the bound)."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     radius = problem.planet.radius_m
     for k, phase in enumerate(problem.phases):
@@ -168,7 +169,7 @@ def _chord_squared(latitude, longitude, waypoint, planet_radius_m: float, *, xp=
 
 
 def _add_objective(model, problem: MultiPhaseProblem, contexts) -> None:
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     plugin = registry.objectives.create(problem.objective, **problem.objective_options)
     sign = -1.0 if plugin.sense == "maximize" else 1.0
@@ -187,7 +188,7 @@ def _add_objective(model, problem: MultiPhaseProblem, contexts) -> None:
 
 def _smoothing_term(context: TranscriptionContext):
     """A phase's control-smoothing term (its ``control_smoothing`` Expression), or None."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     problem, block = context.problem, context.model
     if problem.control_smoothing <= 0.0:
@@ -237,7 +238,7 @@ def set_up_multi_phase(model, problem: MultiPhaseProblem, guess: Trajectory | No
 
 
 def _check_objective(model, problem: MultiPhaseProblem) -> None:
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     try:
         value = pyo.value(model.objective.expr, exception=False)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.physics.aerodynamics import AerodynamicModel
 from hgvmodel.physics.atmosphere import Atmosphere
 from hgvmodel.physics.mathns import NUMPY, PYOMO
@@ -38,7 +39,7 @@ class SharedAtmosphere(Atmosphere):
     """``atmosphere``, with a node's density, temperature and speed of sound named once."""
 
     def __init__(self, atmosphere: Atmosphere, model, altitudes: dict):
-        import pyomo.environ as pyo
+        pyo = pyomo_core()
 
         self.base = atmosphere
         self.description, self.reference = atmosphere.description, atmosphere.reference
@@ -99,7 +100,7 @@ class SharedAerodynamics(AerodynamicModel):
     def __init__(
         self, aerodynamics: AerodynamicModel, model, nodes: dict[int, object], coefficients_at
     ):
-        import pyomo.environ as pyo
+        pyo = pyomo_core()
 
         self.base = aerodynamics
         self.description, self.reference = aerodynamics.description, aerodynamics.reference
