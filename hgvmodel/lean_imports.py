@@ -12,6 +12,12 @@ behaviour as it is.
 (Pyomo.DAE's collocation transformation, the NL writer PyNumero writes with);
 ``import pyomo.environ`` imports the plugins of every Pyomo package (solvers, GDP, MindtPy,
 APPSI, ...), ~0.2 s of CPU per process here.
+
+:func:`skip_windows_runtime_probe` -- the first ``pyomo.common.env.CtypesEnviron`` of a
+process (PyNumero creates one for every NLP it loads) looks for eleven Windows C runtime DLLs
+(``kernel32``, ``msvcrt``, ...) with :func:`ctypes.util.find_library`, which on Linux runs
+``ldconfig``, ``gcc`` and ``ld`` for each: 0.1-0.2 s of wall time per process, to learn that
+none exists. Elsewhere than on Windows they are marked unavailable beforehand.
 """
 
 from __future__ import annotations
@@ -52,8 +58,25 @@ def pyomo_core():
     from pyomo.opt import WriterFactory
     from pyomo.repn.plugins import nl_writer  # noqa: F401  registers "nl_v2"
 
+    skip_windows_runtime_probe()
     if "nl" not in WriterFactory:  # as pyomo.repn.plugins.load(): "nl" is the v2 writer
         WriterFactory.register("nl", "Generate the corresponding AMPL NL file.")(
             WriterFactory.get_class("nl_v2")
         )
     return pyomo.core
+
+
+def skip_windows_runtime_probe() -> bool:
+    """True if Pyomo's ``CtypesEnviron`` now skips looking for the Windows C runtimes (not
+    on Windows, where they exist; Pyomo's own answer elsewhere is "not found")."""
+    if sys.platform.startswith(("win", "cygwin")):
+        return False
+    try:
+        from pyomo.common.env import CtypesEnviron
+
+        for runtime in CtypesEnviron.DLLs:
+            if runtime._loaded is None:  # not probed yet
+                runtime._loaded = False
+        return True
+    except (ImportError, AttributeError):
+        return False

@@ -51,7 +51,7 @@ class PluginGroup:
             return self._plugins
         plugins: dict[str, PluginInfo] = {}
         for entry_point in entry_points(group=self.group):
-            distribution = entry_point.dist.name if entry_point.dist is not None else "<unknown>"
+            distribution = _distribution_name(entry_point.dist)
             info = PluginInfo(entry_point.name, self.group, entry_point.value, distribution)
             try:
                 loaded = entry_point.load()
@@ -169,6 +169,23 @@ class PluginGroup:
                 f"{self.kind} '{name}' ({self.info(name).origin}) rejected options {options!r}: "
                 f"{type(error).__name__}: {error}"
             ) from error
+
+
+#: distribution folder -> its name (``Distribution.name`` parses the METADATA file on every
+#: call: once per entry point, ~40 parses in a process that loads every group)
+_DISTRIBUTION_NAMES: dict[str, str] = {}
+
+
+def _distribution_name(distribution) -> str:
+    if distribution is None:
+        return "<unknown>"
+    folder = getattr(distribution, "_path", None)  # PathDistribution's metadata folder
+    if folder is None:
+        return distribution.name
+    key = str(folder)
+    if key not in _DISTRIBUTION_NAMES:
+        _DISTRIBUTION_NAMES[key] = distribution.name
+    return _DISTRIBUTION_NAMES[key]
 
 
 def plugin_expression(group: PluginGroup, name: str, build):

@@ -57,9 +57,9 @@ pressure, Chapman heating).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from hgvmodel.constraints import DynamicPressureLimit, HeatRateLimit, NormalLoadLimit
 from hgvmodel.continuation import Propagate, Solve
@@ -71,6 +71,9 @@ from hgvmodel.problem import BoundaryConditions, Bounds, GlideProblem, Mesh
 from hgvmodel.solver import SolverOptions
 from hgvmodel.units import DEG_PER_RAD, RAD_PER_DEG
 from hgvmodel.validation import require_int
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 PLANET = EARTH_THESIS
 TABLE = CAV_H.aerodynamics
@@ -268,6 +271,8 @@ def step_row(result, outcome) -> dict:
 
 def steps_table(result) -> pd.DataFrame:
     """:func:`step_row` for every solved step."""
+    import pandas as pd
+
     return pd.DataFrame([step_row(result, o) for o in result.outcomes if o.name in STEP_NAMES])
 
 
@@ -391,6 +396,8 @@ def activity_lines(table: pd.DataFrame) -> list[str]:
 
 def final_speed_lines(table: pd.DataFrame) -> list[str]:
     """A note if the glides end at the table's lowest Mach number (the speed bound)."""
+    import pandas as pd
+
     low = TABLE.mach_range[0]
     final = table["final_mach"].dropna() if "final_mach" in table else pd.Series(dtype=float)
     if final.empty or not np.all(np.abs(final - low) <= 1e-3 * low):

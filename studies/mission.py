@@ -49,8 +49,8 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import pandas as pd
 from hgvmodel_studies import cav_h
 
 from hgvmodel.constraints import NoFlyZone
@@ -61,6 +61,9 @@ from hgvmodel.physics.dynamics import great_circle_distance_m
 from hgvmodel.problem import BoundaryConditions, GlideProblem, Mesh
 from hgvmodel.units import RAD_PER_DEG
 from hgvmodel.validation import require_int
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 OBJECTIVE = "final_speed"
 ENTRY = {**cav_h.ENTRY, "altitude": 60.0e3, "speed": 5000.0}
@@ -281,6 +284,8 @@ def step_row(result, outcome) -> dict:
 
 
 def steps_table(result) -> pd.DataFrame:
+    import pandas as pd
+
     names = solve_names()
     return pd.DataFrame([step_row(result, o) for o in result.outcomes if o.name in names])
 
@@ -363,6 +368,8 @@ def table_lines(table: pd.DataFrame) -> list[str]:
 
 def cross_check_lines(table: pd.DataFrame) -> list[str]:
     """The finer mesh's final speed against the mission's."""
+    import pandas as pd
+
     speeds = table.set_index("name").get("final_speed_m_s", pd.Series(dtype=float))
     coarse, fine = speeds.get(EXACT, math.nan), speeds.get(FINE, math.nan)
     if not (math.isfinite(coarse) and math.isfinite(fine)):

@@ -190,9 +190,9 @@ class TranscriptionContext:
 
         model = self.model
         holder = model if holder is None else holder
-        if model.find_component("peak_bound") is not None:
+        if model.component("peak_bound") is not None:
             raise InputError("peak(): a model has one peak objective; it was asked twice")
-        if holder.find_component("peak") is None:
+        if holder.component("peak") is None:
             holder.peak = pyo.Var()
         points = [(self.state(t), self.controls(t)) for t in model.tau]
         points += self.states_between_nodes(points_between_nodes) if points_between_nodes else []

@@ -152,8 +152,8 @@ def initialize_peak(holder, blocks) -> None:
     the nodes of ``blocks``, from their current values: the rows hold at the start."""
     pyo = pyomo_core()
 
-    peak = holder.find_component("peak")
-    rows = [block.find_component("peak_quantity") for block in blocks]
+    peak = holder.component("peak")
+    rows = [block.component("peak_quantity") for block in blocks]
     if peak is None or any(row is None for row in rows):
         return
     peak.set_value(max(pyo.value(value) for row in rows for value in row.values()))
