@@ -59,14 +59,16 @@ def nlp_for(model):
     variables, constraints = nlp.get_pyomo_variables(), nlp.get_pyomo_constraints()
     variable_index = {id(v): i for i, v in enumerate(all_variables)}
     constraint_index = {id(c): i for i, c in enumerate(all_constraints)}
+    constraint_positions = tuple(constraint_index[id(c)] for c in constraints)
+    active_names = signature[1]  # every active constraint's name, named once
     record = NLPRecord(
         nlp=nlp,
         signature=signature,
         variable_names=tuple(v.name for v in variables),
-        constraint_names=tuple(c.name for c in constraints),
+        constraint_names=tuple(active_names[i] for i in constraint_positions),
         constraint_bounds=_constraint_bounds(constraints),
         variable_positions=tuple(variable_index[id(v)] for v in variables),
-        constraint_positions=tuple(constraint_index[id(c)] for c in constraints),
+        constraint_positions=constraint_positions,
     )
     setattr(model, _RECORD, record)
     return nlp, record, False

@@ -64,7 +64,7 @@ def write_products(result: StudyResult, out: Path, *, figures: bool) -> None:
     pool = fork_pool(workers=1) if len(jobs) > 1 else None
     try:
         pending = pool.submit(draw_verification_figures, jobs) if pool else None
-        if pending is None:
+        if pending is None and jobs:
             draw_verification_figures(jobs)
         if figures and result.study.figures is not None:
             result.study.figures(result, out / "figures")
