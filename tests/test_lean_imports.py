@@ -22,3 +22,73 @@ def test_scipy_stats_is_not_imported_but_still_usable():
         [sys.executable, "-c", SCRIPT], capture_output=True, text=True, check=True
     ).stdout.split()
     assert output == ["no", "stats", "0.5"]
+
+
+def _run(script: str) -> list[str]:
+    completed = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert completed.returncode == 0, completed.stderr[-2000:]
+    return completed.stdout.split()
+
+
+HEAVY = ("pandas", "matplotlib", "scipy", "pyomo.core", "pyomo.environ")
+
+IMPORT_ONLY = f"""
+import sys
+import hgvmodel.study, hgvmodel.continuation, hgvmodel.analysis.verification
+import hgvmodel.analysis.propagation, hgvmodel.analysis.results
+from hgvmodel import registry
+registry.studies.names()  # every study's entry point loaded
+print(*[name for name in {HEAVY!r} if name in sys.modules] or ["none"])
+"""
+
+
+def test_importing_the_study_machinery_loads_no_heavy_package():
+    """pandas, matplotlib, SciPy and Pyomo load where they are first used, not on import."""
+    assert _run(IMPORT_ONLY) == ["none"]
+
+
+SOLVE_WITHOUT_ENVIRON = """
+import sys
+from hgvmodel_studies import shuttle
+from hgvmodel.solver import solve
+from hgvmodel.transcription import build_model, trajectory_from_model
+result = solve(build_model(shuttle.problem("unconstrained", 10)), shuttle.study().solver)
+print(result.status.value, result.iterations)
+print(*[name for name in ("pyomo.environ", "pandas", "matplotlib", "scipy.integrate")
+        if name in sys.modules] or ["none"])
+import pyomo.environ as pyo  # a user's import afterwards changes nothing
+from pyomo.opt import WriterFactory
+from pyomo.repn.plugins.nl_writer import NLWriter
+print(WriterFactory.get_class("nl") is NLWriter)
+model = build_model(shuttle.problem("unconstrained", 10))
+again = solve(model, shuttle.study().solver)
+print(again.status.value, again.iterations, again.objective == result.objective)
+"""
+
+
+def test_a_model_is_built_and_solved_without_pyomo_environ():
+    """hgvmodel models with pyomo.core and registers the two plugins it needs; importing
+    pyomo.environ later registers the same NL writer, and the same solve gives the same
+    optimum."""
+    output = _run(SOLVE_WITHOUT_ENVIRON)
+    status, iterations = output[0], int(output[1])
+    assert status == "optimal" and iterations > 5
+    assert output[2:3] == ["none"]
+    assert output[3] == "True"
+    assert output[4:] == [status, str(iterations), "True"]
+
+
+def test_pyomo_environment_variables_still_reach_the_process():
+    """With the Windows runtimes marked absent, Pyomo's CtypesEnviron still sets and
+    restores a variable (PyNumero passes AMPLFUNC this way)."""
+    import os
+
+    from pyomo.common.env import CtypesEnviron
+
+    from hgvmodel.lean_imports import skip_windows_runtime_probe
+
+    assert skip_windows_runtime_probe() == (not sys.platform.startswith(("win", "cygwin")))
+    before = os.environ.get("HGV_TEST_VARIABLE")
+    with CtypesEnviron(HGV_TEST_VARIABLE="set"):
+        assert os.environ["HGV_TEST_VARIABLE"] == "set"
+    assert os.environ.get("HGV_TEST_VARIABLE") == before
