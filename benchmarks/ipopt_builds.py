@@ -10,11 +10,12 @@ launcher too (see ``processes``).
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass
 
 from report import Report
-from timing import Stopwatch, best_of
+from timing import Stopwatch, interleave, median, round_ratios
 
 
 @dataclass
@@ -161,9 +162,10 @@ def per_iteration(run: dict) -> float:
     return run["la_s"] / max(run["iterations"], 1)
 
 
-def item_ipopt_builds(report: Report, repeats: int, guess: dict) -> None:
+def item_ipopt_builds(report: Report, rounds: int, guess: dict) -> None:
     """Diagnostic: the peer's NLP solved by both IPOPT builds from the same point
-    (``guess``: hgvmodel's straight line at the peer's points)."""
+    (``guess``: hgvmodel's straight line at the peer's points), ``rounds`` interleaved
+    rounds; the median per-round ratio of the time per iteration against issue 16's target."""
     import casadi as ca
     import casadi_shuttle as peer
 
@@ -175,16 +177,25 @@ def item_ipopt_builds(report: Report, repeats: int, guess: dict) -> None:
         {"x": opti.x, "f": opti.f, "g": opti.g},
         {"print_time": False, "ipopt": peer.IPOPT_OPTIONS},
     )
-    ours = best_of(lambda: with_cyipopt(nlp), repeats, key="la_s")
-    theirs = best_of(lambda: with_casadi(solver, nlp), repeats, key="la_s")
+    ours, theirs = interleave([lambda: with_cyipopt(nlp), lambda: with_casadi(solver, nlp)], rounds)
+    for run in (*ours, *theirs):
+        run["per_iteration_s"] = per_iteration(run)
     from hgvmodel.solver.stack import check_stack
 
     build = (check_stack().build or "cyipopt").split(":")[0]
-    report.add(
+    ratios = round_ratios(ours, theirs, "per_iteration_s")
+    mine = median([run["per_iteration_s"] for run in ours])
+    peers = median([run["per_iteration_s"] for run in theirs])
+    report.check(
         "3",
-        f"diagnostic: the peer's NLP on hgvmodel's IPOPT ({build}) vs CasADi's "
-        "IPOPT, same start: IPOPT + MUMPS time per iteration (outside the evaluations)",
-        f"{1e3 * per_iteration(ours):.2f} ms vs {1e3 * per_iteration(theirs):.2f} ms "
-        f"({ours['iterations']} vs {theirs['iterations']} iterations): "
-        f"{per_iteration(ours) / per_iteration(theirs):.2f}×",
+        f"the peer's NLP on hgvmodel's IPOPT ({build}) vs CasADi's IPOPT, same start: IPOPT "
+        f"+ MUMPS time per iteration (outside the evaluations), median of {len(ratios)} "
+        f"interleaved rounds: {1e3 * mine:.2f} ms vs {1e3 * peers:.2f} ms "
+        f"({ours[0]['iterations']} vs {theirs[0]['iterations']} iterations; per-round "
+        f"ratios {min(ratios):.2f}–{max(ratios):.2f}; load average {os.getloadavg()[0]:.1f})",
+        median(ratios),
+        1.05,
+        ".2f",
+        "×",
+        target_text="≤ 1.05× (issue 16)",
     )

@@ -11,7 +11,7 @@ from ipopt_builds import item_ipopt_builds
 from processes import HERE, answer, hgv_command, manifest_timings, require_success, run_process
 from report import PHASES, Report, seconds
 from solves import solve_shuttle
-from timing import best, best_of, interleave
+from timing import best, best_of, interleave, median_sample
 
 PEER_HEADER = [
     "tool",
@@ -71,8 +71,9 @@ def guess_difference(elements: int) -> float:
     return float(max(differences))
 
 
-def item_peer(report: Report, repeats: int, state: dict, tmp: Path) -> None:
-    """3. The same problem written directly in CasADi."""
+def item_peer(report: Report, rounds: int, state: dict, tmp: Path) -> None:
+    """3. The same problem written directly in CasADi; each comparison in ``rounds``
+    interleaved rounds, reported as the median of the per-round ratios."""
     difference = guess_difference(50)
     report.check(
         "3",
@@ -82,8 +83,8 @@ def item_peer(report: Report, repeats: int, state: dict, tmp: Path) -> None:
         1e-9,
         ".1e",
     )
-    ours, theirs = _in_process(report, repeats, hgv_guess(50))
-    _whole_process(report, repeats, tmp)
+    ours, theirs = _in_process(report, rounds, hgv_guess(50))
+    _whole_process(report, rounds, tmp)
     rows = [
         ["hgvmodel", ours["iterations"], *seconds(ours, (*PHASES, "total_s"))],
         [
@@ -98,46 +99,60 @@ def item_peer(report: Report, repeats: int, state: dict, tmp: Path) -> None:
     ]
     report.detail(
         "Shuttle 50×3 unconstrained in-process: hgvmodel vs the CasADi peer "
-        "(best of the interleaved runs)",
+        "(the median run of each in the interleaved rounds)",
         PEER_HEADER,
         rows,
     )
     report.notes.append(
         f"NLP sizes at 50×3: hgvmodel (Pyomo.DAE collocation coefficients, no "
-        f"derivative variables, fixed ends removed) {state['ours_nlp']}; "
+        f"derivative variables, fixed ends removed) {state.get('ours_nlp') or _nlp_size(ours)}; "
         f"CasADi peer {theirs['variables']} variables, "
         f"{theirs['constraints']} constraints (bounds as constraints, as Opti passes them)."
     )
-    item_ipopt_builds(report, repeats, hgv_guess(50))
+    item_ipopt_builds(report, rounds, hgv_guess(50))
 
 
-def _in_process(report: Report, repeats: int, guess: dict) -> tuple[dict, dict]:
-    """Build + solve in-process, the peer's runs interleaved with ours; returns the best of
-    each (ours, theirs)."""
+def _nlp_size(sample: dict) -> str:
+    """Variables and constraints of the NLP of a solved sample (its model's)."""
+    from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
+
+    nlp = PyomoNLP(sample["model"])
+    return f"{nlp.n_primals()} variables, {nlp.n_constraints()} constraints"
+
+
+def _in_process(report: Report, rounds: int, guess: dict) -> tuple[dict, dict]:
+    """Build + solve in-process, ``rounds`` rounds of the peer's solve then ours (after one
+    first call of each); the median ratio against issue 16's target. Returns the median
+    run of each (ours, theirs)."""
     import casadi
     import casadi_shuttle as peer
 
     first = peer.solve(50, "unconstrained", guess=guess)
-    # interleaved with more of ours, so that a change of the machine's speed hits both
+    solve_shuttle("unconstrained", 50)  # our first call is item 2's figure
     theirs_samples, ours_samples = interleave(
         [
             lambda: peer.solve(50, "unconstrained", guess=guess),
             lambda: solve_shuttle("unconstrained", 50),
         ],
-        repeats,
+        rounds,
     )
-    theirs_samples.insert(0, first)
-    theirs, ours = best(theirs_samples), best(ours_samples)
+    theirs, ours = median_sample(theirs_samples), median_sample(ours_samples)
     report.add(
         "3",
         f"CasADi {casadi.__version__} Opti peer, shuttle 50×3 unconstrained: build + "
-        "solve, in-process (best; first call)",
-        f"{theirs['total_s']:.3f} s (CPU {theirs['cpu_s']:.3f} s); first call "
-        f"{first['total_s']:.3f} s; {theirs['iterations']} IPOPT iterations "
-        f"[{theirs['status']}]",
+        "solve, in-process (median; best; first call)",
+        f"{theirs['total_s']:.3f} s (CPU {theirs['cpu_s']:.3f} s); best "
+        f"{best(theirs_samples)['total_s']:.3f} s; first call {first['total_s']:.3f} s; "
+        f"{theirs['iterations']} IPOPT iterations [{theirs['status']}]",
+    )
+    report.add(
+        "3",
+        "hgvmodel, the same, interleaved with the peer (median; best)",
+        f"{ours['total_s']:.3f} s (CPU {ours['cpu_s']:.3f} s); best "
+        f"{best(ours_samples)['total_s']:.3f} s; {ours['iterations']} IPOPT iterations",
     )
     _same_optimum(report, ours, theirs)
-    heat = best_of(lambda: peer.solve(50, "heat-limited", guess=guess), repeats)
+    heat = best_of(lambda: peer.solve(50, "heat-limited", guess=guess), min(rounds, 3))
     report.add(
         "3",
         "CasADi peer, shuttle 50×3 heat-limited from the straight line (cold)",
@@ -145,15 +160,7 @@ def _in_process(report: Report, repeats: int, guess: dict) -> tuple[dict, dict]:
         f"iterations, {heat['final_latitude_deg']:.4f}°, {heat['final_time_s']:.2f} s "
         f"[{heat['status']}]",
     )
-    report.ratios(
-        "3",
-        "in-process",
-        ours,
-        theirs,
-        0.4,
-        f" (best of {len(ours_samples)} interleaved "
-        f"runs each: {ours['total_s']:.3f} s / {theirs['total_s']:.3f} s)",
-    )
+    report.side_by_side("3", "in-process", ours_samples, theirs_samples, 0.6, " (issue 16)")
     return ours, theirs
 
 
@@ -173,8 +180,9 @@ def _same_optimum(report: Report, ours: dict, theirs: dict) -> None:
     report.check("3", "same optimum: |Δ final time|", time_gap, 0.01, ".1e", " s")
 
 
-def _whole_process(report: Report, repeats: int, tmp: Path) -> None:
-    """``hgv study shuttle`` against ``python benchmarks/casadi_shuttle.py``, interleaved."""
+def _whole_process(report: Report, rounds: int, tmp: Path) -> None:
+    """``hgv study shuttle`` against ``python benchmarks/casadi_shuttle.py``, ``rounds``
+    interleaved rounds; the median ratio against issue 16's target."""
     out = tmp / "shuttle_process"
     ours_cmd = hgv_command() + [
         *("study", "shuttle", "--case", "unconstrained", "--no-figures", "--fresh"),
@@ -183,25 +191,28 @@ def _whole_process(report: Report, repeats: int, tmp: Path) -> None:
     peer_cmd = [sys.executable, str(HERE / "casadi_shuttle.py")]
     ours_runs, peer_runs = interleave(  # interleaved, so that load changes hit both
         [lambda: run_process(ours_cmd, cwd=tmp), lambda: run_process(peer_cmd, cwd=tmp)],
-        repeats,
+        rounds,
     )
     for run in ours_runs:
         require_success(run, "hgv study shuttle")
     for run in peer_runs:
         require_success(run, "casadi_shuttle.py")
-    ours, theirs = best(ours_runs), best(peer_runs)
+    ours, theirs = median_sample(ours_runs), median_sample(peer_runs)
     report.add(
         "3",
-        "whole process: `hgv study shuttle --case unconstrained --no-figures --fresh` (best)",
-        f"{ours['total_s']:.2f} s (CPU {ours['cpu_s']:.2f} s, peak {ours['max_rss_mb']:.0f} MB)",
+        "whole process: `hgv study shuttle --case unconstrained --no-figures --fresh` "
+        "(median; best)",
+        f"{ours['total_s']:.2f} s (CPU {ours['cpu_s']:.2f} s, peak {ours['max_rss_mb']:.0f} "
+        f"MB); best {best(ours_runs)['total_s']:.2f} s",
     )
     report.add(
         "3",
-        "whole process: `python benchmarks/casadi_shuttle.py` (best)",
+        "whole process: `python benchmarks/casadi_shuttle.py` (median; best)",
         f"{theirs['total_s']:.2f} s (CPU {theirs['cpu_s']:.2f} s, peak "
-        f"{theirs['max_rss_mb']:.0f} MB; {answer(theirs)['final_latitude_deg']:.5f}°)",
+        f"{theirs['max_rss_mb']:.0f} MB; {answer(theirs)['final_latitude_deg']:.5f}°); best "
+        f"{best(peer_runs)['total_s']:.2f} s",
     )
-    report.ratios("3", "whole-process", ours, theirs, 0.8)
+    report.side_by_side("3", "whole-process", ours_runs, peer_runs, 1.5, " (issue 16)")
     manifest = manifest_timings(out)
     report.notes.append(
         f"Whole-process `hgv study shuttle` (last run, manifest timings_s): steps "

@@ -72,8 +72,9 @@ class Provenance:
         return [
             f"Benchmark: `{self.command}`, {time.strftime('%Y-%m-%d %H:%M')}, {elapsed:.0f} s, "
             f"{os.cpu_count()} cores, load average {self.load[0]:.2f} at start, "
-            f"{os.getloadavg()[0]:.2f} at end; best of {repeats} for in-process figures and the "
-            f"shuttle processes, best of {thesis_runs} for the thesis processes.",
+            f"{os.getloadavg()[0]:.2f} at end; best of {repeats} for the in-process figures of "
+            f"items 2 and 4, medians of interleaved rounds for the CasADi peer (item 3), best "
+            f"of {thesis_runs} for the thesis processes.",
             "",
             versions() + f", commit {self.commit}" + changed + ".",
         ]

@@ -59,6 +59,28 @@ class Report:
             item, f"{label} CPU-time ratio ours / peer", f"{ours['cpu_s'] / theirs['cpu_s']:.2f}×"
         )
 
+    def side_by_side(self, item, label, ours, theirs, limit, target_note=""):
+        """Our wall time over the peer's in each interleaved round (lists of samples, same
+        order): the median ratio against ``limit``, with the range, the median CPU-time
+        ratio and the load average now."""
+        import os
+
+        from timing import median, round_ratios
+
+        walls, cpus = round_ratios(ours, theirs), round_ratios(ours, theirs, "cpu_s")
+        self.check(
+            item,
+            f"{label} ratio ours / peer, median of {len(walls)} interleaved rounds "
+            f"(range {min(walls):.2f}–{max(walls):.2f}; CPU-time ratio {median(cpus):.2f}×; "
+            f"load average {os.getloadavg()[0]:.1f})",
+            median(walls),
+            limit,
+            ".2f",
+            "×",
+            target_text=f"≤ {limit:.2f}×{target_note}",
+        )
+        return median(walls)
+
     def detail(self, title, header, rows):
         self.details.append((title, header, [[str(cell) for cell in row] for row in rows]))
 

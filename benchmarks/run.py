@@ -45,6 +45,8 @@ from timing import Stopwatch  # noqa: E402
 from warm_cold import item_warm_cold  # noqa: E402
 
 Item = tuple[str, str, Callable[[], None]]
+#: interleaved rounds of each comparison with the CasADi peer (item 3), at least
+PEER_ROUNDS = 5
 
 
 def parser() -> argparse.ArgumentParser:
@@ -87,9 +89,11 @@ def items(quick: bool, repeats: int, report: Report, tmp: Path, rounds: int = 1)
     each worker count in the sweep item (each takes about a minute)."""
     state: dict = {}  # what one item hands to a later one
     meshes = (25, 50, 100) if quick else (25, 50, 100, 200)
+    # the peer comparisons are medians of interleaved rounds: at least 5 unless --quick
+    peer_rounds = repeats if quick else max(PEER_ROUNDS, repeats)
     short = [
         ("2", "shuttle 50×3", lambda: item_shuttle(report, repeats, state)),
-        ("3", "CasADi peer", lambda: item_peer(report, repeats, state, tmp)),
+        ("3", "CasADi peer", lambda: item_peer(report, peer_rounds, state, tmp)),
         ("4", "cost growth", lambda: item_growth(report, repeats, meshes, state)),
     ]
     if quick:

@@ -51,3 +51,20 @@ def interleave(measurements: Sequence[Measurement], rounds: int) -> list[list[di
         for function, runs in zip(measurements, samples, strict=True):
             runs.append(function())
     return samples
+
+
+def median_sample(samples: list[dict], key: str = "total_s") -> dict:
+    """The sample whose ``key`` is the median (the lower one of an even count)."""
+    ordered = sorted(samples, key=lambda sample: sample[key])
+    return ordered[(len(ordered) - 1) // 2]
+
+
+def round_ratios(ours: list[dict], theirs: list[dict], key: str = "total_s") -> list[float]:
+    """Per interleaved round, our ``key`` over theirs (ratios measured side by side)."""
+    return [a[key] / b[key] for a, b in zip(ours, theirs, strict=True)]
+
+
+def median(values: list[float]) -> float:
+    ordered = sorted(values)
+    middle = len(ordered) // 2
+    return ordered[middle] if len(ordered) % 2 else 0.5 * (ordered[middle - 1] + ordered[middle])
