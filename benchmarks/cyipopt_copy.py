@@ -157,8 +157,9 @@ def main() -> int:
     print(f"{len(runs['installed'])} rounds, medians; load average {load:.1f} at the end")
     print(f"{'cyipopt':10s}" + "".join(f"{header:>17s}" for header, _ in columns.values()))
     for name, samples in runs.items():
-        cells = [statistics.median(sample[key] for sample in samples) for key in columns]
         formats = [fmt for _, fmt in columns.values()]
+        cells = [statistics.median(sample[key] for sample in samples) for key in columns]
+        cells = [round(cell) if fmt == "d" else cell for cell, fmt in zip(cells, formats)]
         line = "".join(f"{cell:>17{fmt}}" for cell, fmt in zip(cells, formats, strict=True))
         print(f"{name:10s}" + line)
     return 0
