@@ -159,7 +159,8 @@ def main() -> int:
     for name, samples in runs.items():
         formats = [fmt for _, fmt in columns.values()]
         cells = [statistics.median(sample[key] for sample in samples) for key in columns]
-        cells = [round(cell) if fmt == "d" else cell for cell, fmt in zip(cells, formats)]
+        pairs = zip(cells, formats, strict=True)
+        cells = [round(cell) if fmt == "d" else cell for cell, fmt in pairs]
         line = "".join(f"{cell:>17{fmt}}" for cell, fmt in zip(cells, formats, strict=True))
         print(f"{name:10s}" + line)
     return 0
