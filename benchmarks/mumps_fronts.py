@@ -10,7 +10,9 @@ NLP: MUMPS version, matrix order and entries, ordering, nodes in the tree (INFOG
 fronts), and the median wall time of MUMPS' factorization and solve drivers per call
 (MUMPS' own timers; its printing adds a little). To compare two builds, run it with each
 venv's interpreter, e.g. a second venv with ``pip install -e '.[benchmark]'
-cyipopt-wheels==1.7.0.dev0``. Needs casadi (``.[benchmark]``).
+cyipopt-wheels==1.7.0.dev0``, or without one: ``pip install --target DIR --no-deps
+cyipopt-wheels==1.7.0.dev0``, then ``PYTHONPATH=DIR python benchmarks/mumps_fronts.py`` (that
+cyipopt is found first; the venv's is untouched). Needs casadi (``.[benchmark]``).
 """
 
 from __future__ import annotations
