@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def format_value(value, spec: str | None = None) -> str:
@@ -61,6 +64,8 @@ def markdown_table(
     ``formats`` maps column -> format spec (e.g. ``".1f"``); ``headers`` renames columns.
     ``|`` in cells is escaped and newlines become spaces. The text ends with a newline.
     """
+    import pandas as pd
+
     formats, headers = dict(formats or {}), dict(headers or {})
 
     def cell(text: str) -> str:
