@@ -53,7 +53,6 @@ import math
 from dataclasses import replace
 
 import numpy as np
-import pandas as pd
 
 from hgvmodel.continuation import Propagate, Solve
 from hgvmodel.errors import InputError
@@ -213,6 +212,8 @@ def support_check(table: pd.DataFrame) -> pd.DataFrame:
                 "area_km2": footprint_area(down, cross),
             }
         )
+    import pandas as pd
+
     return pd.DataFrame(rows)
 
 

@@ -27,7 +27,6 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from hgvmodel.errors import InputError
 from hgvmodel.physics.dynamics import STATE_NAMES, STATE_UNITS, Controls, State, state_derivatives
@@ -232,6 +231,8 @@ class _Repropagation:
         return np.array(state_derivatives(state, controls, self.vehicle, self.planet, xp=SCALAR))
 
     def _solve(self, start, end, state, t_eval):
+        from scipy.integrate import solve_ivp  # SciPy's integrators load on first use
+
         return solve_ivp(
             self.rhs,
             (start, end),
@@ -276,6 +277,8 @@ class _Repropagation:
         time ``s`` in [0, 1] (``t = start + s (end - start)``; the elements are independent,
         so one vectorized DOP853 run replaces one run per element: measured 50 elements,
         ~0.25 s -> ~0.02 s, the same errors to ~1e-12)."""
+        from scipy.integrate import solve_ivp
+
         widths = np.diff(edges)
         count = len(widths)
         bank, alpha = _coefficient_rows(self.bank_pieces), _coefficient_rows(self.alpha_pieces)

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hgvmodel.lean_imports import pyomo_core
+
 _RECORD = "_hgv_nlp_record"
 
 
@@ -57,14 +59,16 @@ def nlp_for(model):
     variables, constraints = nlp.get_pyomo_variables(), nlp.get_pyomo_constraints()
     variable_index = {id(v): i for i, v in enumerate(all_variables)}
     constraint_index = {id(c): i for i, c in enumerate(all_constraints)}
+    constraint_positions = tuple(constraint_index[id(c)] for c in constraints)
+    active_names = signature[1]  # every active constraint's name, named once
     record = NLPRecord(
         nlp=nlp,
         signature=signature,
         variable_names=tuple(v.name for v in variables),
-        constraint_names=tuple(c.name for c in constraints),
+        constraint_names=tuple(active_names[i] for i in constraint_positions),
         constraint_bounds=_constraint_bounds(constraints),
         variable_positions=tuple(variable_index[id(v)] for v in variables),
-        constraint_positions=tuple(constraint_index[id(c)] for c in constraints),
+        constraint_positions=constraint_positions,
     )
     setattr(model, _RECORD, record)
     return nlp, record, False
@@ -74,7 +78,7 @@ def structure_signature(model, variables: list, constraints: list) -> tuple:
     """What fixes the NL file apart from bounds: fixed variables and their values, active
     constraints and objectives, and mutable parameters other than the bound parameters.
     ``variables`` and ``constraints`` are the model's (see :func:`_components`)."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     bound_parameters = getattr(model, "hgv_bound_parameters", frozenset())
     fixed = tuple((v.name, v.value) for v in variables if v.fixed)
@@ -155,7 +159,7 @@ class ReusedNLP:
 
 def _components(model) -> tuple[list, list]:
     """The model's variables and active constraints, in declaration order."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
     return (
         list(model.component_data_objects(pyo.Var)),

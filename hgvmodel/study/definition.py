@@ -7,8 +7,7 @@ import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from hgvmodel.analysis.verification import Verification
 from hgvmodel.continuation import Propagate, Solve, Step, StepOutcome
@@ -21,6 +20,9 @@ from hgvmodel.validation import (
     require_text,
     require_tuple,
 )
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -19,8 +19,7 @@ import time
 import warnings
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from hgvmodel.analysis.verification import VERIFY_TOLERANCE
 from hgvmodel.continuation.store import StepStore, folder_name
@@ -31,6 +30,9 @@ from hgvmodel.study.parallel import abandon, fork_pool
 
 #: Format of ``tables/analyses.json``: 2 records the tables' checksums and its own.
 ANALYSES_FORMAT = 2
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 
 def write_table(path: Path, frame: pd.DataFrame) -> str:
@@ -76,6 +78,8 @@ def load_analyses(out: Path, key: str) -> dict[str, pd.DataFrame] | None:
     """Tables of an earlier run of the same analyses on the same steps, if intact: the
     record's own checksum and every table's must match (else a
     :class:`~hgvmodel.errors.StoredTableWarning` naming the file, and ``None``)."""
+    import pandas as pd
+
     path = out / "tables" / "analyses.json"
     if not path.exists():
         return None
@@ -125,7 +129,7 @@ def write_products(result: StudyResult, out: Path, *, figures: bool) -> None:
     pool = fork_pool(workers=1) if len(jobs) > 1 else None
     try:
         pending = pool.submit(draw_verification_figures, jobs) if pool else None
-        if pending is None:
+        if pending is None and jobs:
             draw_verification_figures(jobs)
         if figures and result.study.figures is not None:
             result.study.figures(result, out / "figures")
@@ -261,6 +265,8 @@ def merged_summary(
     ``summary`` as it is, an edited or unreadable one too, with a
     :class:`~hgvmodel.errors.StoredTableWarning` (rerun without ``--steps`` to rebuild the
     other rows)."""
+    import pandas as pd
+
     if not path.exists():
         return summary
     try:

@@ -13,6 +13,7 @@ import numpy as np
 
 from hgvmodel import registry
 from hgvmodel.errors import InputError
+from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.physics.dynamics import (
     STATE_NAMES,
     STATE_UNITS,
@@ -185,13 +186,13 @@ class TranscriptionContext:
         them (measured, Betts' shuttle in two phases of 25 elements: 249.7 kW/m^2 at the
         nodes, 255.1 between them).
         """
-        import pyomo.environ as pyo
+        pyo = pyomo_core()
 
         model = self.model
         holder = model if holder is None else holder
-        if model.find_component("peak_bound") is not None:
+        if model.component("peak_bound") is not None:
             raise InputError("peak(): a model has one peak objective; it was asked twice")
-        if holder.find_component("peak") is None:
+        if holder.component("peak") is None:
             holder.peak = pyo.Var()
         points = [(self.state(t), self.controls(t)) for t in model.tau]
         points += self.states_between_nodes(points_between_nodes) if points_between_nodes else []
@@ -250,8 +251,7 @@ def add_objective_parameters(model, plugin) -> None:
     ``continuation_parameters``: a variable whose bounds hold it at the option's value, so
     that a change of the value is a change of bounds (the clone keeps the model and its NLP,
     :mod:`hgvmodel.solver.nlp_reuse`; IPOPT treats the variable as a parameter)."""
-    import pyomo.environ as pyo
-
+    pyo = pyomo_core()
     names = list(getattr(plugin, "continuation_parameters", ()))
     if names:
         setattr(model, OBJECTIVE_PARAMETERS, pyo.Var(names, dense=True))

@@ -6,6 +6,7 @@ import numpy as np
 
 from hgvmodel import registry
 from hgvmodel.errors import InputError
+from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.physics.dynamics import STATE_NAMES, STATE_UNITS, rate_name
 from hgvmodel.physics.mathns import NUMPY
 from hgvmodel.problem import GlideProblem
@@ -161,10 +162,10 @@ def initialize_peak(holder, blocks) -> None:
     """A min-max objective's ``peak`` variable (on ``holder``, see
     :meth:`~.context.TranscriptionContext.peak`) at the largest value of its quantity over
     the nodes of ``blocks``, from their current values: the rows hold at the start."""
-    import pyomo.environ as pyo
+    pyo = pyomo_core()
 
-    peak = holder.find_component("peak")
-    rows = [block.find_component("peak_quantity") for block in blocks]
+    peak = holder.component("peak")
+    rows = [block.component("peak_quantity") for block in blocks]
     if peak is None or any(row is None for row in rows):
         return
     peak.set_value(max(pyo.value(value) for row in rows for value in row.values()))
