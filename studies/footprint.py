@@ -51,8 +51,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 from hgvmodel.continuation import Propagate, Solve
 from hgvmodel.errors import InputError
