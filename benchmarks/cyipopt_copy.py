@@ -9,7 +9,9 @@ reads back a NumPy scalar per element: on the shuttle 50 × 3 that is 9316 + 465
 iteration on the CasADi peer's NLP, 8062 + 4629 on hgvmodel's. The gradient and constraint
 callbacks type theirs and copy at C speed.
 
-This script builds cyipopt 1.7.0 from its PyPI sdist as ``hgvmodel/solver/install.py`` does
+Since the installer's recipe 2 the installed build is the patched one (``WRAPPER_PATCH``);
+run this on a venv built with recipe 1 to reproduce the comparison. This script builds
+cyipopt 1.7.0 from its PyPI sdist as ``hgvmodel/solver/install.py`` does
 (against the casadi wheel's IPOPT and MUMPS) with those two arrays declared
 ``np.ndarray[DTYPEd_t, ndim=1]`` (:data:`PATCH`), into a temporary folder: the venv's cyipopt
 is not touched. Then ``--rounds`` rounds (default 5), each running one process with the
@@ -31,22 +33,11 @@ import tempfile
 import zipfile
 from pathlib import Path
 
+from hgvmodel.solver.install import WRAPPER_PATCH
+
 HERE = Path(__file__).resolve().parent
-#: (text in ipopt_wrapper.pyx, what it becomes): the two typed declarations
-PATCH = (
-    (
-        "    cdef np.ndarray[DTYPEd_t, ndim=1] _x = np.zeros((n,), dtype=DTYPEd)\n\n"
-        "    if not self.__jacobian:",
-        "    cdef np.ndarray[DTYPEd_t, ndim=1] _x = np.zeros((n,), dtype=DTYPEd)\n"
-        "    cdef np.ndarray[DTYPEd_t, ndim=1] np_jac_g\n\n"
-        "    if not self.__jacobian:",
-    ),
-    (
-        "    cdef np.ndarray[DTYPEd_t, ndim=1] _lambda = np.zeros((m,), dtype=DTYPEd)\n",
-        "    cdef np.ndarray[DTYPEd_t, ndim=1] _lambda = np.zeros((m,), dtype=DTYPEd)\n"
-        "    cdef np.ndarray[DTYPEd_t, ndim=1] np_h\n",
-    ),
-)
+#: the two typed declarations, as the installer applies them since its recipe 2
+PATCH = WRAPPER_PATCH
 
 
 def build_patched(folder: Path) -> Path:

@@ -8,7 +8,9 @@ IPOPT 3.14.19 and MUMPS 5.8.2 as shared libraries with their headers (``casadi/`
 them: a temporary ``ipopt.pc`` points pkg-config at that folder, and the runpath
 ``$ORIGIN/../casadi`` (relative to ``site-packages/cyipopt/``) keeps the venv relocatable.
 MUMPS 5.8.2 builds far fewer, larger fronts than the 5.5.1 inside :data:`FALLBACK`, which
-makes each IPOPT iteration on these problems ~2.7x faster (README, *Performance*).
+makes each IPOPT iteration on these problems ~2.7x faster (README, *Performance*). The sdist
+is unpacked and :data:`WRAPPER_PATCH` applied before the build (two typed array
+declarations; if the source does not match, it is built as it is and the record says so).
 
 Where that build is impossible (another platform or architecture, no casadi, no pkg-config,
 no compiler, or the build or its check fails), Linux x86_64 falls back to :data:`FALLBACK`
@@ -42,7 +44,28 @@ WHEELS = "cyipopt-wheels"
 #: Linker flags of the build: find libipopt.so.3 in the casadi package beside cyipopt.
 RUNPATH = "-Wl,-rpath,$ORIGIN/../casadi"
 #: Raise when the build recipe changes (not only a pin): the record then asks for a rebuild.
-RECIPE = 1
+RECIPE = 2
+#: (text in cyipopt's ``cyipopt/cython/ipopt_wrapper.pyx``, what it becomes). In cyipopt
+#: 1.7.0 the arrays ``np_jac_g`` (``jacobian_value_cb``) and ``np_h`` (``hessian_value_cb``)
+#: are untyped, so ``values[i] = np_jac_g[i]`` copies the Jacobian and Hessian to IPOPT one
+#: Python float at a time; typed, Cython indexes the buffer directly. Measured
+#: (``benchmarks/cyipopt_copy.py``, 5 interleaved rounds): IPOPT time per iteration on the
+#: CasADi peer's NLP 1.22x -> 1.03x the peer's, shuttle 50x3 0.508 -> 0.468 s CPU per solve,
+#: the same iterations and optimum.
+WRAPPER_PATCH = (
+    (
+        "    cdef np.ndarray[DTYPEd_t, ndim=1] _x = np.zeros((n,), dtype=DTYPEd)\n\n"
+        "    if not self.__jacobian:",
+        "    cdef np.ndarray[DTYPEd_t, ndim=1] _x = np.zeros((n,), dtype=DTYPEd)\n"
+        "    cdef np.ndarray[DTYPEd_t, ndim=1] np_jac_g\n\n"
+        "    if not self.__jacobian:",
+    ),
+    (
+        "    cdef np.ndarray[DTYPEd_t, ndim=1] _lambda = np.zeros((m,), dtype=DTYPEd)\n",
+        "    cdef np.ndarray[DTYPEd_t, ndim=1] _lambda = np.zeros((m,), dtype=DTYPEd)\n"
+        "    cdef np.ndarray[DTYPEd_t, ndim=1] np_h\n",
+    ),
+)
 
 
 def say(message: str) -> None:
@@ -145,15 +168,11 @@ def build_against_casadi(casadi: Path) -> str | None:
     with tempfile.TemporaryDirectory(prefix="hgv-ipopt-pc-") as folder:
         (Path(folder) / "ipopt.pc").write_text(ipopt_pc(casadi))
         env = dict(os.environ, PKG_CONFIG_PATH=folder, LDFLAGS=RUNPATH)
-        completed = _pip(
-            "install",
-            "--no-cache-dir",  # a cached wheel may be linked against another casadi
-            "--no-binary",
-            "cyipopt",
-            "--no-deps",
-            f"cyipopt=={CYIPOPT}",
-            env=env,
-        )
+        source = patched_source(Path(folder), env)
+        if not isinstance(source, Path):
+            return source
+        # --no-cache-dir: a cached wheel may be linked against another casadi
+        completed = _pip("install", "--no-cache-dir", "--no-deps", str(source), env=env)
     if completed.returncode != 0:
         return "pip could not build it:\n" + (completed.stderr or completed.stdout)[-3000:]
     loaded = loaded_build()
@@ -162,6 +181,41 @@ def build_against_casadi(casadi: Path) -> str | None:
     if Path(loaded["library"]).resolve().parent != casadi.resolve():
         return f"the built cyipopt loads {loaded['library']}, not casadi's libipopt"
     return None
+
+
+def patched_source(folder: Path, env: dict) -> Path | str:
+    """cyipopt's sdist unpacked in ``folder`` with :data:`WRAPPER_PATCH` applied (unpatched,
+    with a message, if its source differs); or why it could not be fetched. ``env`` finds
+    IPOPT (pip builds the sdist's metadata on download)."""
+    import tarfile
+
+    completed = _pip(
+        "download",
+        "--no-binary",
+        "cyipopt",
+        "--no-deps",
+        f"cyipopt=={CYIPOPT}",
+        "-d",
+        str(folder),
+        env=env,
+    )
+    archives = list(folder.glob("cyipopt-*.tar.gz"))
+    if completed.returncode != 0 or not archives:
+        return (
+            "pip could not download its sdist:\n" + (completed.stderr or completed.stdout)[-3000:]
+        )
+    with tarfile.open(archives[0]) as archive:
+        archive.extractall(folder, filter="data")
+    source = next(path for path in folder.glob("cyipopt-*") if path.is_dir())
+    wrapper = source / "cyipopt" / "cython" / "ipopt_wrapper.pyx"
+    text = wrapper.read_text() if wrapper.exists() else ""
+    if all(text.count(old) == 1 for old, _ in WRAPPER_PATCH):
+        for old, new in WRAPPER_PATCH:
+            text = text.replace(old, new)
+        wrapper.write_text(text)
+    else:
+        say(f"cyipopt {CYIPOPT}'s ipopt_wrapper.pyx is not the expected one: built unpatched")
+    return source
 
 
 def install_fallback() -> int:
