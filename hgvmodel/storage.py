@@ -38,6 +38,26 @@ def checksum(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+def checked_bytes(path: Path, digest: str, recorded_in, consequence: str) -> bytes | None:
+    """The bytes of the stored file ``path`` if their SHA-256 is ``digest`` (as recorded in
+    ``recorded_in``); else ``None``, with a :class:`~hgvmodel.errors.StoredTableWarning`
+    saying what is wrong and ``consequence`` (what is recomputed)."""
+    import warnings
+
+    from hgvmodel.errors import StoredTableWarning
+
+    try:
+        data = path.read_bytes()
+    except OSError as error:
+        why = f"is unreadable ({error.strerror or error})"
+    else:
+        if checksum(data) == digest:
+            return data
+        why = f"does not match its checksum in {recorded_in}"
+    warnings.warn(f"stored table {path} {why}; {consequence}", StoredTableWarning, stacklevel=3)
+    return None
+
+
 def storage_error(path: Path, error: OSError, doing: str = "write") -> StorageError:
     """``error`` (writing ``path``) as a one-line :class:`StorageError`."""
     reason = error.strerror or str(error)

@@ -24,7 +24,13 @@ from typing import TYPE_CHECKING
 from hgvmodel.analysis.verification import VERIFY_TOLERANCE
 from hgvmodel.continuation.store import StepStore, folder_name
 from hgvmodel.errors import StoredTableWarning
-from hgvmodel.storage import atomic_write_bytes, atomic_write_json, checksum, csv_bytes
+from hgvmodel.storage import (
+    atomic_write_bytes,
+    atomic_write_json,
+    checked_bytes,
+    checksum,
+    csv_bytes,
+)
 from hgvmodel.study.definition import StudyResult
 from hgvmodel.study.parallel import abandon, fork_pool
 
@@ -100,14 +106,10 @@ def load_analyses(out: Path, key: str) -> dict[str, pd.DataFrame] | None:
         return None
     tables = {}
     for name, digest in digests.items():
-        table_path = out / "tables" / f"{name}.csv"
-        try:
-            data = table_path.read_bytes()
-        except OSError as error:
-            _damaged(table_path, f"is unreadable ({error.strerror or error})")
-            return None
-        if checksum(data) != digest:
-            _damaged(table_path, f"does not match its checksum in {path}")
+        data = checked_bytes(
+            out / "tables" / f"{name}.csv", digest, path, "recomputing the analyses"
+        )
+        if data is None:
             return None
         tables[name] = pd.read_csv(io.BytesIO(data))
     return tables

@@ -26,7 +26,13 @@ import pandas as pd
 
 from hgvmodel.continuation.store import StepStore
 from hgvmodel.errors import StoredTableWarning
-from hgvmodel.storage import atomic_write_bytes, atomic_write_json, checksum, csv_bytes
+from hgvmodel.storage import (
+    atomic_write_bytes,
+    atomic_write_json,
+    checked_bytes,
+    checksum,
+    csv_bytes,
+)
 from hgvmodel.storage import atomic_write_text as write_text
 from hgvmodel.sweep.tasks import PointResult, parquet_bytes, read_parquet_bytes
 
@@ -115,15 +121,7 @@ class PointStore(StepStore):
 
     def _trajectory_bytes(self, name: str, digest: str) -> bytes | None:
         path = self.folder / name / TRAJECTORY_FILE
-        try:
-            data = path.read_bytes()
-        except OSError as error:
-            _damaged(path, f"is unreadable ({error.strerror or error})")
-            return None
-        if checksum(data) != digest:
-            _damaged(path, f"does not match its checksum in {ROW_FILE}")
-            return None
-        return data
+        return checked_bytes(path, digest, ROW_FILE, "recomputing the point")
 
     def trajectory(self, name: str) -> pd.DataFrame | None:
         """Point ``name``'s stored trajectory table, if any (and intact)."""
