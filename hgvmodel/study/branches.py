@@ -9,10 +9,16 @@ in a worker forked from it (:func:`~hgvmodel.study.parallel.map_in_pool`): the w
 the manager with the trunk's models and store, runs its chain exactly as a serial run would
 (stored steps are loaded, new ones stored by the worker), and returns its outcomes without
 their Pyomo models. A step tree of another shape (a fork inside a chain) runs serially.
+
+A caller's per-step post-processing (``finish``: the study's re-propagation check and
+trajectory table) runs where the outcome is: a chain's steps in the chain's worker, right
+after the chain; the trunk's in one more task beside the chains. The run and its
+post-processing are then one pass over both cores, not two separated by a wait.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 
 import cloudpickle
@@ -20,8 +26,9 @@ import cloudpickle
 from hgvmodel.continuation import ContinuationManager, Solve, Step, StepOutcome
 from hgvmodel.study.parallel import can_fork, map_in_pool
 
-#: What the forked workers of :func:`run_steps` inherit: the manager and the chains.
-_FORKED: tuple[ContinuationManager, list[list[Step]]] | None = None
+#: What the forked workers of :func:`run_steps` inherit: the manager, the trunk's outcomes,
+#: the chains and the per-step post-processing.
+_FORKED: tuple | None = None
 
 
 def plan(steps: list[Step], previous: str | None = None) -> tuple[list[Step], list[list[Step]]]:
@@ -55,45 +62,69 @@ def plan(steps: list[Step], previous: str | None = None) -> tuple[list[Step], li
     return (trunk, chains) if len(chains) > 1 else (steps, [])
 
 
-def run_steps(manager: ContinuationManager, steps: list[Step]) -> list[StepOutcome]:
+def run_steps(
+    manager: ContinuationManager,
+    steps: list[Step],
+    finish: Callable[[StepOutcome], object] | None = None,
+) -> tuple[list[StepOutcome], dict[str, object]]:
     """``manager.run(steps)``, with the chains after the trunk on forked workers when there
-    are two or more and the machine can fork; every outcome so far, in ``steps`` order."""
+    are two or more and the machine can fork: every outcome so far, in ``steps`` order, and
+    ``{name: finish(outcome)}`` for the outcomes of ``steps`` when they ran on workers
+    (empty when they ran here: the caller finishes them itself)."""
     global _FORKED
     previous = manager.outcomes[-1].name if manager.outcomes else None
     trunk, chains = plan(steps, previous)
     if not chains or not can_fork():
-        return manager.run(steps)
+        return manager.run(steps), {}
+    before = len(manager.outcomes)
     manager.run(trunk)
-    _FORKED = (manager, chains)
+    trunk_outcomes = manager.outcomes[before:]
+    _FORKED = (manager, trunk_outcomes, chains, finish)
+    # the chains, then the trunk's post-processing (short: it fills a core's last gap)
+    tasks = list(range(len(chains))) + ([_TRUNK] if finish is not None else [])
     try:
-        results = map_in_pool(_run_chain, list(range(len(chains))))
+        results = map_in_pool(_run_chain, tasks)
     finally:
         _FORKED = None
-    done = {
-        outcome.name: (outcome, key)
-        for chain in results
-        for outcome, key in cloudpickle.loads(chain)
-    }
+    done, finished = {}, {}
+    for chain in results:
+        for name, outcome, key, post in cloudpickle.loads(chain):
+            if outcome is not None:
+                done[name] = (outcome, key)
+            if finish is not None:
+                finished[name] = post
     for step in steps[len(trunk) :]:
         outcome, key = done[step.name]
         index = len(manager.outcomes)  # a step without a number is numbered by its position
         number = step.number if step.number is not None else index
         manager.outcomes.append(replace(outcome, index=index, number=number))
         manager.keys[step.name] = key
-    return manager.outcomes
+    return manager.outcomes, finished
+
+
+#: The task of :func:`_run_chain` that post-processes the trunk's outcomes.
+_TRUNK = -1
 
 
 def _run_chain(number: int) -> bytes:
-    """In a forked worker: run chain ``number``; its outcomes (no models) and store keys, as
-    ``[(outcome, key), ...]`` pickled by cloudpickle (a problem's options are a read-only
+    """In a forked worker: run chain ``number`` and post-process its steps (``_TRUNK``:
+    post-process the trunk's); ``[(name, outcome without its model or None, store key,
+    finish(outcome)), ...]`` pickled by cloudpickle (a problem's options are a read-only
     mapping, which the standard pickle refuses)."""
-    manager, chains = _FORKED
+    manager, trunk_outcomes, chains, finish = _FORKED
+    if number == _TRUNK:
+        return cloudpickle.dumps([(o.name, None, None, finish(o)) for o in trunk_outcomes])
     chain = chains[number]
     manager.run(chain)
     names = {step.name for step in chain}
     return cloudpickle.dumps(
         [
-            (replace(outcome, model=None), manager.keys[outcome.name])
+            (
+                outcome.name,
+                replace(outcome, model=None),
+                manager.keys[outcome.name],
+                finish(outcome) if finish is not None else None,
+            )
             for outcome in manager.outcomes
             if outcome.name in names
         ]

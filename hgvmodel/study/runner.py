@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 
 from hgvmodel import __version__
 from hgvmodel.analysis.results import phase_vehicles, summary_row, trajectory_frame
-from hgvmodel.analysis.verification import Verification, verify
+from hgvmodel.analysis.verification import verify
 from hgvmodel.continuation import ContinuationManager, Step, StepKind, StepOutcome
 from hgvmodel.continuation.store import StepStore
 from hgvmodel.errors import (
@@ -110,9 +110,10 @@ def _run(
     positions = {step.name: position for position, step in enumerate(study.steps)}
     store = StepStore(out / "steps", fresh=fresh, positions=positions) if out else None
     manager = ContinuationManager(solver=solver, progress=progress, store=store)
-    outcomes = run_steps(manager, list(selected))  # independent chains on both cores
+    # independent chains on both cores, each step post-processed where it ran
+    outcomes, finished = run_steps(manager, list(selected), finish=_finish_outcome)
     solved = time.perf_counter()
-    result = _post_process(study, outcomes)
+    result = _post_process(study, outcomes, finished)
     result.timings.update(solve_s=solved - started, post_processing_s=time.perf_counter() - solved)
     _report_unverified(result, progress)
     checksums: dict[str, str] = {}
@@ -167,26 +168,52 @@ def _with_solve_cap(
     return replace(study.solver, max_wall_time_s=cap), capped
 
 
-def _post_process(study: Study, outcomes: list[StepOutcome]) -> StudyResult:
-    """Verify every solved step (on the spare cores) and tabulate every step."""
+def _post_process(
+    study: Study, outcomes: list[StepOutcome], finished: dict[str, tuple]
+) -> StudyResult:
+    """Verify every solved step and tabulate every step: ``finished`` holds what the chains'
+    workers did already (:func:`_finish_outcome` by name), the rest runs on the spare cores."""
     import pandas as pd
 
-    solved = [o for o in outcomes if o.trajectory is not None and o.kind == StepKind.SOLVE]
-    checks = map_in_pool(
-        _verify_outcome, [(o.trajectory, phase_vehicles(o), o.planet) for o in solved]
-    )
-    verifications = {o.name: check for o, check in zip(solved, checks, strict=True)}
-    frames, rows = {}, []
+    missing = [o for o in outcomes if o.name not in finished]
+    done = map_in_pool(_finish_step, [_finish_arguments(o) for o in missing])
+    finished = {**finished, **{o.name: post for o, post in zip(missing, done, strict=True)}}
+    verifications, frames, rows = {}, {}, []
     for outcome in outcomes:
-        frame = None
-        if outcome.trajectory is not None:
-            frame = trajectory_frame(outcome.trajectory, phase_vehicles(outcome), outcome.planet)
+        check, frame = finished[outcome.name]
+        if check is not None:
+            verifications[outcome.name] = check
+        if frame is not None:
             frames[outcome.name] = frame
-        row = summary_row(outcome, frame, verifications.get(outcome.name))
+        row = summary_row(outcome, frame, check)
         if study.summary_columns is not None:
             row.update(study.summary_columns(outcome))
         rows.append(row)
     return StudyResult(study, outcomes, frames, verifications, pd.DataFrame(rows), {})
+
+
+def _finish_outcome(outcome: StepOutcome) -> tuple:
+    """A step's post-processing: ``(verification or None, trajectory table or None)``."""
+    return _finish_step(_finish_arguments(outcome))
+
+
+def _finish_arguments(outcome: StepOutcome) -> tuple:
+    return (
+        outcome.trajectory,
+        phase_vehicles(outcome),
+        outcome.planet,
+        outcome.kind == StepKind.SOLVE,
+    )
+
+
+def _finish_step(arguments) -> tuple:
+    """``(verification, frame)`` of a step's trajectory: the re-propagation check (solved
+    steps only) and the trajectory table; ``(None, None)`` without a trajectory."""
+    trajectory, vehicles, planet, solved = arguments
+    if trajectory is None:
+        return None, None
+    check = verify(trajectory, vehicles, planet) if solved else None
+    return check, trajectory_frame(trajectory, vehicles, planet)
 
 
 def _run_analyses(
@@ -264,8 +291,3 @@ def _report_unverified(result: StudyResult, progress: Callable[[str], None] | No
     if progress is not None:
         progress(f"warning: {message}")
     warnings.warn(message, UnverifiedSolutionWarning, stacklevel=4)  # run_study's caller
-
-
-def _verify_outcome(arguments) -> Verification:
-    trajectory, vehicle, planet = arguments
-    return verify(trajectory, vehicle, planet)
