@@ -27,52 +27,61 @@ def compare_cold_starts(
     solver: SolverOptions | None = None,
 ) -> pd.DataFrame:
     """Rows: the continuation path to ``target`` and cold starts of ``target.problem``.
-
     ``path`` is the chain of solve steps that led to ``target`` (its iterations and times are
     summed); ``step0`` supplies the propagated guess.
     """
     import pandas as pd
 
-    solver = solver or SolverOptions()
-    problem = target.problem
-    rows = [
-        {
-            "start": "continuation",
-            "step": target.name,
-            "converged": target.converged,
-            "status": target.status,
-            "iterations": sum(o.solve.iterations for o in path if o.solve),
-            "wall_time_s": sum(o.wall_time_s for o in path),
-            "euclidean_range_km": euclidean_range_m(target.trajectory, target.planet) / 1e3
-            if target.trajectory is not None
-            else float("nan"),
-            "steps": len(path),
-        }
-    ]
-    guesses = {
-        "cold: step-0 propagation": step0.trajectory,
-        "cold: straight line": default_guess(problem),
-    }
-    for label, guess in guesses.items():
-        started = time.perf_counter()
-        model = build_model(problem, guess)
-        result = solve(model, solver)
-        trajectory = trajectory_from_model(model) if result.converged else None
-        rows.append(
-            {
-                "start": label,
-                "step": target.name,
-                "converged": result.converged,
-                "status": result.status.value,
-                "iterations": result.iterations,
-                "wall_time_s": time.perf_counter() - started,
-                "euclidean_range_km": euclidean_range_m(trajectory, target.planet) / 1e3
-                if trajectory is not None
-                else float("nan"),
-                "steps": 1,
-            }
-        )
+    rows = [continuation_row(target, path)]
+    rows += [cold_start_row(target, label, solver, step0) for label in COLD_STARTS]
     return pd.DataFrame(rows)
+
+
+#: The cold starts of :func:`compare_cold_starts`, in its row order.
+COLD_STARTS = ("cold: step-0 propagation", "cold: straight line")
+
+
+def continuation_row(target: StepOutcome, path: list[StepOutcome]) -> dict:
+    """The row of the continuation path to ``target`` (its solve steps ``path``)."""
+    return {
+        "start": "continuation",
+        "step": target.name,
+        "converged": target.converged,
+        "status": target.status,
+        "iterations": sum(o.solve.iterations for o in path if o.solve),
+        "wall_time_s": sum(o.wall_time_s for o in path),
+        "euclidean_range_km": euclidean_range_m(target.trajectory, target.planet) / 1e3
+        if target.trajectory is not None
+        else float("nan"),
+        "steps": len(path),
+    }
+
+
+def cold_start_row(
+    target: StepOutcome, label: str, solver: SolverOptions | None, step0: StepOutcome
+) -> dict:
+    """Solve ``target.problem`` from the cold start ``label`` (one of :data:`COLD_STARTS`:
+    ``step0``'s propagated trajectory, or the default straight-line guess); its row."""
+    if label not in COLD_STARTS:
+        raise ValueError(f"cold start must be one of {COLD_STARTS}, got {label!r}")
+    problem = target.problem
+    guess = step0.trajectory if label == COLD_STARTS[0] else default_guess(problem)
+    started = time.perf_counter()
+    model = build_model(problem, guess)
+    result = solve(model, solver or SolverOptions())
+    trajectory = trajectory_from_model(model) if result.converged else None
+    return {
+        "start": label,
+        "step": target.name,
+        "converged": result.converged,
+        "status": result.status.value,
+        "iterations": result.iterations,
+        "wall_time_s": time.perf_counter() - started,
+        "euclidean_range_km": euclidean_range_m(trajectory, target.planet) / 1e3
+        if trajectory is not None
+        else float("nan"),
+        "steps": 1,
+    }
 
 
 def seed_chain(outcomes: list[StepOutcome], name: str) -> list[StepOutcome]:

@@ -93,14 +93,17 @@ def lowest_limits(limit_search: pd.DataFrame) -> pd.DataFrame:
 
 def analyses(result):
     """Tables of the full study: Tables 8-9, lowest limits (directly, then the search down to
-    the direct optimum: its frontier), cold starts; per model, the limits and the cold starts
-    are separate tasks run in parallel on forked workers
-    (:func:`hgvmodel.study.parallel.map_in_pool`), the longer cold starts first."""
+    the direct optimum: its frontier), cold starts. Each model's limits and each of its cold
+    starts is a task; the tasks run on forked workers
+    (:func:`hgvmodel.study.parallel.map_in_pool`), the longest kinds first (limits ~4 s,
+    straight-line cold starts ~3 s, propagated ones ~1 s) so that both cores finish together."""
+    from hgvmodel.continuation.cold_start import COLD_STARTS, continuation_row, seed_chain
     from hgvmodel.study.parallel import map_in_pool
 
     tables = {"table8": table8(result), "table9": table9(result)}
     usable = [m for m in HEATING_MODELS if result.outcome(f"step7 {m}").usable]
-    tasks = [("cold", m) for m in usable] + [("limits", m) for m in usable]
+    tasks = [("limits", m) for m in usable]
+    tasks += [(start, m) for start in reversed(COLD_STARTS) for m in usable]
     global _RESULT
     _RESULT = result  # the forked workers inherit it: nothing of the models is pickled
     try:
@@ -112,7 +115,13 @@ def analyses(result):
         tables["limit_search"] = pd.concat([frontier for frontier, _ in limits], ignore_index=True)
         tables["lowest_limits"] = lowest_limits(tables["limit_search"])
         tables["lowest_limit_direct"] = pd.DataFrame([direct for _, direct in limits])
-        tables["cold_start"] = pd.concat([done[("cold", m)] for m in usable], ignore_index=True)
+        rows = []
+        for model in usable:
+            last = result.outcome(f"step7 {model}")
+            path = seed_chain(result.outcomes, last.name)
+            starts = [continuation_row(last, path)] + [done[(s, model)] for s in COLD_STARTS]
+            rows += [{"heating_model": model, **row} for row in starts]
+        tables["cold_start"] = pd.DataFrame(rows)
     return tables
 
 
@@ -121,8 +130,9 @@ _RESULT = None
 
 def _model_task(task: tuple[str, str]):
     """``("limits", model)``: the lowest limit (min-max, then the search above it), as
-    ``(search trials, min-max row)``; ``("cold", model)``: Step 7's cold starts."""
-    from hgvmodel.continuation.cold_start import compare_cold_starts, seed_chain
+    ``(search trials, min-max row)``; ``(cold start, model)``: that cold start of the
+    model's Step 7, its row."""
+    from hgvmodel.continuation.cold_start import cold_start_row
     from hgvmodel.continuation.limit_search import (
         LimitSearch,
         lowest_limit,
@@ -132,13 +142,9 @@ def _model_task(task: tuple[str, str]):
     kind, model = task
     result = _RESULT
     last = result.outcome(f"step7 {model}")
-    if kind == "cold":
+    if kind != "limits":
         solver = SolverOptions(max_iterations=COLD_START_MAX_ITERATIONS)
-        cold = compare_cold_starts(
-            last, seed_chain(result.outcomes, last.name), result.outcomes[0], solver
-        )
-        cold.insert(0, "heating_model", model)
-        return cold
+        return cold_start_row(last, kind, solver, result.outcomes[0])
     direct = lowest_limit_direct(last, model)
     floor = direct["peak_heat_rate_kW_m2"] * 1e3
     trial_solver = SolverOptions(max_iterations=LIMIT_SEARCH_MAX_ITERATIONS)
