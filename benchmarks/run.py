@@ -32,6 +32,7 @@ HERE = Path(__file__).resolve().parent
 if str(HERE) not in sys.path:  # the benchmark's modules sit beside this script
     sys.path.insert(0, str(HERE))
 
+from main_job import item_main_job  # noqa: E402
 from memory import child, item_memory  # noqa: E402
 from mesh_growth import item_growth  # noqa: E402
 from peer_comparison import item_peer  # noqa: E402
@@ -105,6 +106,7 @@ def items(quick: bool, repeats: int, report: Report, tmp: Path, rounds: int = 1)
             ("5", "warm vs cold", lambda: item_warm_cold(report)),
             ("6", "memory at 200 elements", lambda: item_memory(report, tmp)),
             ("7", "sweep on 1 and 2 Dask workers", lambda: item_sweep(report, rounds, tmp)),
+            ("8", "thesis main job, two cores and serial", lambda: item_main_job(report, tmp)),
         ]
     )
 

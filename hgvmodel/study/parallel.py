@@ -20,14 +20,24 @@ from concurrent.futures import ProcessPoolExecutor
 from hgvmodel.interrupts import in_child
 
 
+def usable_cpus() -> int:
+    """The CPUs this process may run on: its affinity mask where the system has one (``taskset
+    -c 0 hgv ...`` or a batch system's CPU set gives 1 on a bigger machine), else the CPU
+    count."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return os.cpu_count() or 1
+
+
 def can_fork() -> bool:
-    """Whether work can be spread over forked processes here (``fork`` exists, 2+ CPUs)."""
-    return (os.cpu_count() or 1) >= 2 and "fork" in multiprocessing.get_all_start_methods()
+    """Whether work can be spread over forked processes here (``fork`` exists, 2+ usable
+    CPUs)."""
+    return usable_cpus() >= 2 and "fork" in multiprocessing.get_all_start_methods()
 
 
 def fork_pool(workers: int = 2) -> ProcessPoolExecutor | None:
-    """A pool of up to ``workers`` forked processes (at most the CPU count), or None."""
-    count = min(workers, os.cpu_count() or 1)
+    """A pool of up to ``workers`` forked processes (at most the usable CPUs), or None."""
+    count = min(workers, usable_cpus())
     if count < 1 or not can_fork():
         return None
     return ProcessPoolExecutor(

@@ -8,7 +8,6 @@ stops (it closes the cluster when the run ends, however it ends)."""
 from __future__ import annotations
 
 import logging
-import os
 from contextlib import contextmanager
 
 from hgvmodel.errors import InputError
@@ -21,8 +20,10 @@ MAX_LOCAL_WORKERS = 256
 
 
 def default_workers() -> int:
-    """One worker per core."""
-    return os.cpu_count() or 1
+    """One worker per core this process may use (:func:`~hgvmodel.study.parallel.usable_cpus`)."""
+    from hgvmodel.study.parallel import usable_cpus
+
+    return usable_cpus()
 
 
 def check_cluster_arguments(scheduler, workers: int | None) -> None:
