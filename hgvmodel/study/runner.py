@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 
 from hgvmodel import __version__
 from hgvmodel.analysis.results import phase_vehicles, summary_row, trajectory_frame
-from hgvmodel.analysis.verification import verify
+from hgvmodel.analysis.verification import Verification, verify
 from hgvmodel.continuation import ContinuationManager, Step, StepKind, StepOutcome
 from hgvmodel.continuation.store import StepStore
 from hgvmodel.errors import (
@@ -48,7 +48,7 @@ from hgvmodel.study.outputs import (
     write_steps,
     write_table,
 )
-from hgvmodel.study.parallel import map_in_pool
+from hgvmodel.study.parallel import abandon, fork_pool
 from hgvmodel.validation import (
     require_bool,
     require_callable,
@@ -172,12 +172,10 @@ def _post_process(
     study: Study, outcomes: list[StepOutcome], finished: dict[str, tuple]
 ) -> StudyResult:
     """Verify every solved step and tabulate every step: ``finished`` holds what the chains'
-    workers did already (:func:`_finish_outcome` by name), the rest runs on the spare cores."""
+    workers did already (:func:`_finish_outcome` by name), the rest is done here."""
+    finished = {**finished, **_finish_here([o for o in outcomes if o.name not in finished])}
     import pandas as pd
 
-    missing = [o for o in outcomes if o.name not in finished]
-    done = map_in_pool(_finish_step, [_finish_arguments(o) for o in missing])
-    finished = {**finished, **{o.name: post for o, post in zip(missing, done, strict=True)}}
     verifications, frames, rows = {}, {}, []
     for outcome in outcomes:
         check, frame = finished[outcome.name]
@@ -192,28 +190,48 @@ def _post_process(
     return StudyResult(study, outcomes, frames, verifications, pd.DataFrame(rows), {})
 
 
+def _finish_here(outcomes: list[StepOutcome]) -> dict[str, tuple]:
+    """``{name: (verification, frame)}`` of steps that ran in this process: the
+    re-propagation checks on forked workers while this process builds the trajectory tables
+    (with one solved step too: its check and its table, with their imports -- SciPy there,
+    pandas here -- take both cores)."""
+    solved = [o for o in outcomes if o.trajectory is not None and o.kind == StepKind.SOLVE]
+    pool = fork_pool(workers=min(2, len(solved))) if solved else None
+    if pool is None:
+        return {o.name: _finish_outcome(o) for o in outcomes}
+    try:
+        pending = {
+            o.name: pool.submit(_verify_step, (o.trajectory, phase_vehicles(o), o.planet))
+            for o in solved
+        }
+        frames = {o.name: _frame(o) for o in outcomes}
+        checks = {name: future.result() for name, future in pending.items()}
+    except BaseException:  # an interrupt, a failed check: stop the workers now
+        abandon(pool)
+        raise
+    pool.shutdown()
+    return {o.name: (checks.get(o.name), frames[o.name]) for o in outcomes}
+
+
+def _verify_step(arguments) -> Verification:
+    trajectory, vehicles, planet = arguments
+    return verify(trajectory, vehicles, planet)
+
+
 def _finish_outcome(outcome: StepOutcome) -> tuple:
-    """A step's post-processing: ``(verification or None, trajectory table or None)``."""
-    return _finish_step(_finish_arguments(outcome))
+    """A step's post-processing: ``(verification or None, trajectory table or None)``; the
+    re-propagation check for solved steps only."""
+    frame = _frame(outcome)
+    if frame is None or outcome.kind != StepKind.SOLVE:
+        return None, frame
+    return _verify_step((outcome.trajectory, phase_vehicles(outcome), outcome.planet)), frame
 
 
-def _finish_arguments(outcome: StepOutcome) -> tuple:
-    return (
-        outcome.trajectory,
-        phase_vehicles(outcome),
-        outcome.planet,
-        outcome.kind == StepKind.SOLVE,
-    )
-
-
-def _finish_step(arguments) -> tuple:
-    """``(verification, frame)`` of a step's trajectory: the re-propagation check (solved
-    steps only) and the trajectory table; ``(None, None)`` without a trajectory."""
-    trajectory, vehicles, planet, solved = arguments
-    if trajectory is None:
-        return None, None
-    check = verify(trajectory, vehicles, planet) if solved else None
-    return check, trajectory_frame(trajectory, vehicles, planet)
+def _frame(outcome: StepOutcome):
+    """The step's trajectory table (None without a trajectory)."""
+    if outcome.trajectory is None:
+        return None
+    return trajectory_frame(outcome.trajectory, phase_vehicles(outcome), outcome.planet)
 
 
 def _run_analyses(
