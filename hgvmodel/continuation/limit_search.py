@@ -2,7 +2,10 @@
 
 Starting from a converged, heat-limited step, the limit is lowered geometrically:
 ``limit <- limit * (1 - s)``. Each trial is a clone of the last converged model, warm-started
-from it. After a converged trial ``s`` grows by ``growth`` (up to ``max_step``); after a failed
+from it (made, after the first two trials, by recycling a spent model -- a failed trial's, or
+the converged one a newer converged trial superseded -- see
+:class:`~hgvmodel.continuation.model_pool.ModelPool`: the same numbers, without the ~0.1 s
+deep copy). After a converged trial ``s`` grows by ``growth`` (up to ``max_step``); after a failed
 one it is halved and the trial is retried from the last converged solution. The search stops
 when ``s`` falls below ``resolution`` (the lowest limit is then known to that relative
 precision) or after ``max_solves`` solves. Every trial is recorded: the converged ones form the
@@ -94,6 +97,8 @@ def lowest_limit(
         row.update(trial=trial, step_fraction=fraction, accepted=outcome.usable)
         rows.append(row)
         if outcome.usable:
+            if current is not seed:  # superseded: it seeds no more trials (the seed is
+                manager.models.release_outcome(current)  # the caller's: left alone)
             current, limit = outcome, candidate
             fraction = min(fraction * settings.growth, settings.max_step)
         else:

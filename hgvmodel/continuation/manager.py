@@ -8,8 +8,9 @@ says what changes from its seed step's problem. For each solve step the manager
 1. derives the step's :class:`~hgvmodel.problem.GlideProblem`;
 2. gets a model from its :class:`~hgvmodel.continuation.model_pool.ModelPool`: a clone of the
    seed's solved model when only bounds, boundary values or limits change (or, for the last
-   step the seed seeds, that model itself), else a reinitialized clone of an earlier model of
-   the new structure, else a newly built one -- initialized from the seed's solution;
+   step the seed seeds, that model itself; or a spent model given the seed model's state,
+   equal to the clone), else a reinitialized clone of an earlier model of the new structure,
+   else a newly built one -- initialized from the seed's solution;
 3. warm-starts IPOPT with the seed's multipliers when the problems differ in bounds, limits or
    path constraints only (same :meth:`~hgvmodel.problem.GlideProblem.multiplier_key`; the
    multipliers of constraints the seed did not have start at 0);
@@ -56,7 +57,10 @@ class ContinuationManager:
     model in place rather than a clone of it (a clone costs ~0.1 s at 50 x 3; the result is
     the same, as the model is the clone's exact original), and the seed outcome then has
     ``model=None``. ``keep_models=True`` keeps every step's model (clones throughout).
-    :meth:`run_step` alone cannot know what comes later and always clones.
+    :meth:`run_step` alone cannot know what comes later and always clones. The models of a
+    step's failed attempts (and of its solved intermediate problems) are given to the pool
+    (:meth:`ModelPool.release <hgvmodel.continuation.model_pool.ModelPool.release>`): the
+    next clone is made by copying its seed model's state into such a spent model instead.
     """
 
     solver: SolverOptions = field(default_factory=SolverOptions)
@@ -209,17 +213,21 @@ class ContinuationManager:
 
     def _solve(self, index, number, step: Solve, seed, problem, started, take_seed_model):
         attempts: list[dict] = []
+        solved: list = []  # every attempt's model
 
         def attempt(problem, seed, options, description, *, fresh=False, take_seed_model=False):
-            return self._attempt(
-                problem,
-                seed,
-                options,
-                attempts,
-                description,
-                fresh=fresh,
-                take_seed_model=take_seed_model,
+            solved.append(
+                self._attempt(
+                    problem,
+                    seed,
+                    options,
+                    attempts,
+                    description,
+                    fresh=fresh,
+                    take_seed_model=take_seed_model,
+                )
             )
+            return solved[-1]
 
         model, result, origin = solve_with_retries(
             attempt,
@@ -231,6 +239,9 @@ class ContinuationManager:
             say=self._say,
         )
         usable = result.converged
+        for spent, _, _ in solved:  # failed attempts, solved intermediate problems
+            if not (usable and spent is model):
+                self.models.release(spent)
         return StepOutcome(
             index=index,
             number=number,

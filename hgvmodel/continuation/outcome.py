@@ -43,6 +43,8 @@ class ModelOrigin(enum.StrEnum):
 
     BUILT = "built"  # transcribed anew
     CLONED = "cloned"  # a copy of the seed's solved model
+    RECYCLED = "recycled"  # a spent model given the seed's solved model's state: what the
+    # clone would be, without the deep copy
     REUSED = "reused"  # the seed's solved model itself (the last step the seed seeds)
     REINITIALIZED = "reinitialized"  # a copy of an earlier model of the same structure,
     # initialized from the seed's trajectory
@@ -51,8 +53,10 @@ class ModelOrigin(enum.StrEnum):
 @dataclass(kw_only=True)
 class StepOutcome:
     """What a step produced. ``trajectory`` is set only for a usable result; ``model`` (the
-    solved Pyomo model) is ``None`` for a failed or stored step and for one whose model the
-    last step it seeds took over (see :class:`~hgvmodel.continuation.ContinuationManager`).
+    solved Pyomo model) is ``None`` for a failed or stored step, for one whose model the
+    last step it seeds took over (see :class:`~hgvmodel.continuation.ContinuationManager`)
+    and for one whose model was released to be recycled
+    (:meth:`~hgvmodel.continuation.model_pool.ModelPool.release_outcome`).
 
     Copy with :func:`dataclasses.replace`.
     """

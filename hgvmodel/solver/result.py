@@ -62,7 +62,7 @@ class SolveResult:
     warm_started: bool
     multipliers: Multipliers | None
     evaluation_time_s: float = 0.0  # inside IPOPT's callbacks (function and derivative values)
-    nlp_reused: bool = False  # solved on the NLP of the model this one was cloned from
+    nlp_reused: bool = False  # solved on the NLP of the model this one was cloned (recycled) from
     # ``objective`` is the problem's (scaled) objective at the solution, without any
     # control-smoothing term (see GlideProblem.control_smoothing)
     #: re-propagation within tolerance (set by ``hgvmodel.solve``, i.e.

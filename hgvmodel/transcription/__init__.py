@@ -4,7 +4,9 @@
 :func:`build_model` turns a problem into a plain Pyomo ``ConcreteModel`` (its components are
 listed in :mod:`hgvmodel.transcription.build`, a multi-phase model's in
 :mod:`hgvmodel.transcription.multi_phase`); :func:`trajectory_from_model` reads its values
-back as an SI :class:`~hgvmodel.trajectory.Trajectory`.
+back as an SI :class:`~hgvmodel.trajectory.Trajectory`; :func:`copy_state` makes a spent model
+of a lineage (a built model and its clones) what a clone of another would be
+(:mod:`hgvmodel.transcription.recycling`).
 """
 
 from hgvmodel.transcription.build import clone_model
@@ -17,6 +19,7 @@ from hgvmodel.transcription.models import (
     reinitialized_clone,
     trajectory_from_model,
 )
+from hgvmodel.transcription.recycling import copy_state, has_lineage
 
 __all__ = [
     "TIME_UNIT_S",
@@ -26,7 +29,9 @@ __all__ = [
     "clone_model",
     "collocation_times",
     "control_names",
+    "copy_state",
     "default_guess",
+    "has_lineage",
     "initialize",
     "reinitialized_clone",
     "trajectory_from_model",

@@ -74,6 +74,7 @@ from hgvmodel.transcription.equations import (
     add_objective,
 )
 from hgvmodel.transcription.initialization import apply_problem_data, default_guess, initialize
+from hgvmodel.transcription.recycling import start_lineage
 
 
 def build_model(problem: GlideProblem, guess: Trajectory | None = None):
@@ -103,6 +104,7 @@ def _build_model(problem: GlideProblem, guess: Trajectory | None):
     context = build_phase(model, problem)
     add_objective(context)
     model.hgv_problem = problem  # plain attribute: read by solver, continuation, results
+    start_lineage(model)  # its clones share the token: one can be recycled into another
     _set_up(model, problem, guess if guess is not None else default_guess(problem))
     return model
 

@@ -47,6 +47,7 @@ from hgvmodel.transcription.initialization import (
     initialize,
     initialize_peak,
 )
+from hgvmodel.transcription.recycling import start_lineage
 
 
 class MultiPhaseContext:
@@ -118,6 +119,7 @@ def build_multi_phase_model(problem: MultiPhaseProblem, guess: Trajectory | None
     _add_waypoints(model, problem)
     _add_objective(model, problem, contexts)
     model.hgv_problem = problem
+    start_lineage(model)  # see build.build_model
     set_up_multi_phase(model, problem, guess)
     return model
 
