@@ -96,3 +96,47 @@ def test_a_plain_pyomo_clone_shares_the_problem_and_the_record(solved_heat_limit
     assert clone.hgv_problem is problem
     assert getattr(clone, nlp_reuse._RECORD) is getattr(model, nlp_reuse._RECORD)
     np.testing.assert_array_equal(_values(clone), _values(model))
+
+
+@pytest.fixture(scope="module")
+def harv_heat_limited():
+    """HARV 20 x 3 with a heat-rate limit, converged (its IPOPT runs leave the objective
+    unscaled, so IPOPT asks for Hessians with factor exactly 1 outside restoration)."""
+    from test_path_constraints import GUESS, UNCONSTRAINED
+
+    from hgvmodel.constraints import HeatRateLimit
+    from hgvmodel.continuation import ContinuationManager, Solve
+
+    manager = ContinuationManager(keep_models=True)
+    limit = (HeatRateLimit(model="chapman", maximum=4.0e6),)
+    manager.run([GUESS, Solve(name="free", problem=UNCONSTRAINED)])
+    outcome = manager.run_step(Solve(name="limited", changes=dict(path_constraints=limit)))
+    assert outcome.converged
+    return outcome
+
+
+def test_a_failed_solve_on_the_shared_nlp_does_not_change_the_next_one(harv_heat_limited):
+    """IPOPT's restoration phase asks for Hessians without the objective (factor 0), and the
+    shared NLP keeps the factor it was last given (PyNumero's CyIpoptNLP takes it to be 1):
+    a solve after a failed one on the same NLP must still be the solve it is after a
+    converged one, iterate for iterate (it was not: 4 iterations instead of 10)."""
+    from hgvmodel.solver import SolverOptions, nlp_reuse, solve
+    from hgvmodel.transcription import apply_problem_data, clone_model
+
+    seed = harv_heat_limited
+    record = getattr(seed.model, nlp_reuse._RECORD)
+
+    def solved(limit, max_iterations):
+        clone = clone_model(seed.model)
+        apply_problem_data(clone, seed.problem.with_heat_limit("chapman", limit))
+        options = SolverOptions(max_iterations=max_iterations)
+        return clone, solve(clone, options, seed.solve.multipliers)
+
+    first_model, first = solved(3.6e6, 200)
+    _, failed = solved(5.0e3, 300)  # far below the reachable peak heat rate
+    assert failed.nlp_reused and not failed.converged
+    assert record.nlp.get_obj_factor() == 0.0  # restoration's, left on the shared NLP
+    again_model, again = solved(3.6e6, 200)
+    assert first.converged and again.nlp_reused
+    assert again.iterations == first.iterations and again.objective == first.objective
+    np.testing.assert_array_equal(_values(again_model), _values(first_model))

@@ -31,9 +31,8 @@ pytestmark = pytest.mark.solver
 @pytest.fixture(scope="module")
 def seeds():
     """Two converged, heat-limited HARV steps, the same problem from the same seed: equal
-    to the last bit, but each solved on its own NLP (the NLP a model's clones are solved on
-    carries IPOPT's last objective factor from one solve to the next, so two solve
-    sequences compared here start from NLPs with the same history)."""
+    to the last bit, each solved on its own NLP, so that the two solve sequences compared
+    below share no state (a model's clones are solved on its NLP)."""
     limit = (HeatRateLimit(model="chapman", maximum=4.0e6),)
     manager = ContinuationManager(keep_models=True)
     manager.run(

@@ -8,7 +8,9 @@ bounds, so it is solved on the existing NLP with its own bounds and initial poin
 
 The heat-rate, dynamic-pressure and normal-load limits enter their constraints through the
 bounds (``transcription`` registers those parameters in ``model.hgv_bound_parameters``), so
-a limit-tightening step reuses the NLP.
+a limit-tightening step reuses the NLP. A reused NLP starts every solve with the objective
+factor 1, whatever IPOPT's last Hessian request on it was (0 in a restoration phase): a
+solve's result does not depend on the solves before it on the same NLP.
 """
 
 from __future__ import annotations
@@ -50,6 +52,11 @@ def nlp_for(model):
     if record is not None and record.signature == signature:
         reused = ReusedNLP.adapt(record, all_variables, all_constraints)
         if reused is not None:
+            # the NLP keeps the objective factor of IPOPT's last Hessian request (0 in its
+            # restoration phase); PyNumero's CyIpoptNLP takes it to be 1 and sets it only
+            # when IPOPT asks for another: left as it was, the next solve's Hessians would
+            # miss the objective, and a result would depend on the solves before it
+            record.nlp.set_obj_factor(1.0)
             return reused, record, True
     from pyomo.common.gc_manager import PauseGC
     from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
