@@ -12,7 +12,7 @@ from processes import hgv_command, manifest_timings, require_success, run_proces
 from report import Report
 from thesis_timings import best_process
 
-#: Summary columns that measure the run, not its result (left out of the comparison).
+#: Columns that describe the run, not its result (left out of the comparison).
 TIMING_COLUMNS = ("wall_time_s", "resumed")
 #: Runs this process with its CPU affinity set to one CPU, then becomes ``argv[1:]``.
 PIN_TO_ONE_CPU = (
@@ -56,6 +56,28 @@ def item_main_job(report: Report, tmp: Path) -> None:
         "two-core vs serial run: worst relative difference over every numeric summary "
         f"column except {', '.join(TIMING_COLUMNS)}",
         summary,
+        1e-9,
+        ".1e",
+        "",
+    )
+    tables = sorted(path.name for path in (out / "tables").glob("*.csv"))
+    worst_table = max(
+        (
+            _worst_relative_difference(
+                pd.read_csv(out / "tables" / name), pd.read_csv(serial_out / "tables" / name)
+            )
+            if (serial_out / "tables" / name).exists()
+            else math.inf
+            for name in tables
+        ),
+        default=math.inf,
+    )
+    report.check(
+        "8",
+        f"two-core vs serial run: worst relative difference over the analyses' {len(tables)} "
+        "tables (tables/*.csv: limit search, min-max, cold starts, Tables 8-9), every numeric "
+        "column except wall_time_s",
+        worst_table,
         1e-9,
         ".1e",
         "",

@@ -9,6 +9,7 @@ tables in the study's own units.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pandas as pd
 
@@ -140,8 +141,10 @@ def _model_task(task: tuple[str, str]):
     )
 
     kind, model = task
+    # without its model: Step 7 has one only where its chain ran in this process (a serial
+    # run), and the search's first trial must start alike in a serial and a parallel run
+    last = replace(_RESULT.outcome(f"step7 {model}"), model=None)
     result = _RESULT
-    last = result.outcome(f"step7 {model}")
     if kind != "limits":
         solver = SolverOptions(max_iterations=COLD_START_MAX_ITERATIONS)
         return cold_start_row(last, kind, solver, result.outcomes[0])
