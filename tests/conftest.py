@@ -1,4 +1,5 @@
-"""Shared fixtures: real installs of the test plugin packages under ``tests/plugin_packages``.
+"""Shared fixtures: real installs of the test plugin packages under ``tests/plugin_packages``,
+and ``saved``, the figures a test's code wrote (to inspect their layout).
 
 The registry finds plugins through installed distribution metadata, so the tests install the
 packages into the running interpreter with pip, exactly as a researcher would, and uninstall
@@ -147,3 +148,20 @@ def example_plugin(plugin_packages) -> str:
     distribution = plugin_packages.install("hgv_example_plugin")
     yield distribution
     plugin_packages.uninstall(distribution)
+
+
+@pytest.fixture
+def saved(monkeypatch):
+    """The figures passed to ``save_figure`` (still written), to inspect their layout."""
+    from hgvmodel.analysis import canvas, plotting
+
+    figures = []
+    original = canvas.save_figure
+
+    def capture(figure, path):
+        figures.append(figure)
+        return original(figure, path)
+
+    monkeypatch.setattr(canvas, "save_figure", capture)
+    monkeypatch.setattr(plotting, "save_figure", capture)
+    return figures

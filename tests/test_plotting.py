@@ -214,3 +214,122 @@ def test_label_from_column_name():
 def test_import_does_not_load_matplotlib():
     code = "import sys, hgvmodel.analysis.plotting; sys.exit('matplotlib' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+# --- multi-panel figures: fixed margins, nothing clipped ------------------------------------
+
+
+def assert_laid_out(figure) -> None:
+    """No layout engine (fixed margins), and every axes -- tick labels, axis labels, title,
+    legend -- and the figure's title lie inside the figure, clear of each other."""
+    assert figure.get_layout_engine() is None
+    renderer = figure.canvas.get_renderer()
+    page = figure.bbox
+    boxes = [(f"axes {n}", ax.get_tightbbox(renderer)) for n, ax in enumerate(figure.axes)]
+    if figure._suptitle is not None:
+        boxes.append(("title", figure._suptitle.get_window_extent(renderer)))
+    for name, box in boxes:
+        assert page.x0 <= box.x0 and box.x1 <= page.x1, f"{name} clipped left/right: {box}"
+        assert page.y0 <= box.y0 and box.y1 <= page.y1, f"{name} clipped top/bottom: {box}"
+    for first, (name, box) in enumerate(boxes):
+        for other, other_box in boxes[first + 1 :]:
+            assert not box.overlaps(other_box), f"{name} overlaps {other}"
+
+
+def glide(nodes: int = 150, offset: float = 0.0):
+    """A thesis-like Step-7 trajectory (SI units): heading 280.45 -> 280.15 deg (tick labels
+    of six characters), longitude 166.2 -> 167.8 deg, flight-path angle 0 -> -90 deg."""
+    from hgvmodel.trajectory import Trajectory
+
+    time = np.linspace(0.0, 327.8, nodes)
+    s = time / time[-1]
+    degrees = np.radians
+    states = {
+        "altitude": 66e3 - 56e3 * s + offset,
+        "longitude": degrees(166.2 + 1.6 * np.sqrt(s)),
+        "latitude": degrees(16.6 - 7.9 * np.sqrt(s)),
+        "speed": 7900.0 * (1.0 - s) ** 2 + 100.0,
+        "flight_path_angle": degrees(-90.0 * s**3),
+        "heading": degrees(280.45 - 0.3 * np.sqrt(s)),
+    }
+    return Trajectory(time=time, states=states, controls={"bank": 0.0 * s})
+
+
+def test_verification_figure_has_fixed_margins_and_nothing_clipped(tmp_path, saved):
+    path = plotting.plot_verification(
+        glide(), glide(offset=30.0), tmp_path / "v.png", title="step7 sutton_graves: collocation"
+    )
+    assert_png(path, 1320, 780)  # 11 x 6.5 in at 120 dpi
+    (figure,) = saved
+    assert len(figure.axes) == 6
+    assert_laid_out(figure)
+
+
+@pytest.mark.parametrize("title", [None, "Mesh convergence"])
+@pytest.mark.parametrize("cases", [["unconstrained"], ["step 3", "heat-limited"]])
+def test_mesh_convergence_figure_has_fixed_margins_and_nothing_clipped(
+    tmp_path, saved, cases, title
+):
+    rows = [
+        {
+            "case": case,
+            "elements": elements,
+            "objective": -0.59 - 1e-4 * elements / 25,  # tick labels of 8 characters
+            "max_state_error": 1e-3 / elements**2,
+            "max_element_error": 1e-4 / elements**3,
+        }
+        for case in cases
+        for elements in (25, 50, 100)
+    ]
+    plotting.plot_mesh_convergence(pd.DataFrame(rows), tmp_path / "m.png", title=title)
+    (figure,) = saved
+    assert len(figure.axes) == 2 * len(cases)
+    assert_laid_out(figure)
+
+
+def test_one_axes_figures_are_laid_out_too(tmp_path, saved):
+    plotting.plot_profiles_by_step(steps(), "heat_rate_chapman_kW_m2", tmp_path / "p.png")
+    (figure,) = saved
+    assert_laid_out(figure)
+
+
+def test_grid_margins_leave_room_for_the_axes():
+    from matplotlib.figure import Figure
+
+    from hgvmodel.analysis.canvas import grid_margins
+
+    figure = Figure(figsize=(10.0, 4.0))
+    grid_margins(figure, 2, 3, left=1.0, right=0.5, bottom=0.5, top=0.5, wgap=1.0, hgap=0.5)
+    axes = figure.subplots(2, 3)
+    width, height = figure.get_size_inches()
+    first, last = axes[0, 0].get_position(), axes[-1, -1].get_position()
+    assert first.x0 * width == pytest.approx(1.0) and (1 - first.y1) * height == pytest.approx(0.5)
+    assert (1 - last.x1) * width == pytest.approx(0.5) and last.y0 * height == pytest.approx(0.5)
+    gap = (axes[0, 1].get_position().x0 - first.x1) * width
+    assert gap == pytest.approx(1.0)  # each axes (10 - 1.5 - 2) / 3 in wide
+    assert first.width * width == pytest.approx((10.0 - 1.5 - 2.0) / 3)
+    with pytest.raises(ValueError, match="no room"):
+        grid_margins(figure, 1, 1, left=6.0, right=6.0, bottom=0.5, top=0.5, wgap=0, hgap=0)
+
+
+def test_png_is_rgb_of_the_drawn_pixels(tmp_path):
+    """save_figure writes what savefig would draw: the same pixels (alpha, all opaque, dropped)."""
+    import io
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from PIL import Image
+
+    from hgvmodel.analysis.canvas import save_figure
+
+    figure = Figure(figsize=(3.0, 2.0), dpi=100)
+    FigureCanvasAgg(figure)
+    figure.add_subplot().plot([0, 1, 2], [2, 0, 1], label="line")
+    figure.axes[0].legend()
+    reference = io.BytesIO()
+    figure.savefig(reference, format="png")
+    path = save_figure(figure, tmp_path / "f.png")
+    written, expected = Image.open(path), Image.open(reference)
+    assert written.mode == "RGB" and written.size == expected.size == (300, 200)
+    assert np.array_equal(np.asarray(written), np.asarray(expected.convert("RGB")))
+    assert np.asarray(expected)[..., 3].min() == 255  # nothing was transparent

@@ -14,14 +14,16 @@ from hgvmodel_studies.markdown import format_value, markdown_table
 from hgvmodel_studies.thesis import HEATING_MODELS as MODELS
 from hgvmodel_studies.thesis import prose, reference
 from hgvmodel_studies.thesis.claims import claims
-from hgvmodel_studies.thesis.figures import figures
+from hgvmodel_studies.thesis.figures import figures, plot_lowest_limit_frontier
 from hgvmodel_studies.thesis.report import report
 from hgvmodel_studies.thesis.results import limit_series
+from test_plotting import assert_laid_out
 
 from hgvmodel.analysis.propagation import constant_controls, propagate
 from hgvmodel.analysis.results import trajectory_frame
 from hgvmodel.physics.planet import EARTH_THESIS
 from hgvmodel.physics.vehicle import HARV
+from hgvmodel.study.products import write_products
 
 #: Step-7 range / time offsets per model: the model with the lowest limit (Galman) flies farthest.
 OFFSET = {"galman": 1.0, "chapman": 0.0, "sutton_graves": -3.0}
@@ -362,6 +364,34 @@ def test_figures_skip_steps_that_did_not_converge(tmp_path):
     result.tables = {}
     assert figures(result, tmp_path) == []
     assert not list(tmp_path.iterdir())
+
+
+def test_frontier_figure_has_fixed_margins_and_nothing_clipped(tmp_path, saved):
+    path = plot_lowest_limit_frontier(fake_result(), tmp_path / "frontier.png")
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    (figure,) = saved
+    assert len(figure.axes) == 3
+    assert_laid_out(figure)
+
+
+def test_the_study_draws_every_figure_beside_the_report_and_lists_them(tmp_path):
+    """``hgv study thesis``'s products: the figures as tasks, the report's draft among them,
+    its figure list written after them (what a serial run, figures then report, lists)."""
+    from hgvmodel_studies import thesis
+
+    result = fake_result()
+    result.study, result.verifications, result.timings = thesis.study(), {}, {}
+    write_products(result, tmp_path, figures=True)
+    written = sorted(p.name for p in (tmp_path / "figures").glob("fig*.png"))
+    assert len(written) == 25  # Figs 25-42 (31-33 per model) and the frontier
+    text = (tmp_path / "report.md").read_text(encoding="utf-8")
+    listed = [line for line in text.splitlines() if line.startswith("- `figures/")]
+    assert listed == [f"- `figures/{name}`" for name in written]
+    result.timings = {}  # as the draft saw them
+    assert text == report(result, tmp_path / "serial").read_text(encoding="utf-8").replace(
+        "No figures were written (run with figures).", "\n".join(listed)
+    )
+    assert not list(tmp_path.rglob("*.tmp")) and not list(tmp_path.rglob(".continuation.*"))
 
 
 TEMPLATES = ("report", "tables", "limits", "differences", "decisions", "solver")

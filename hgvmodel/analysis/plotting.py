@@ -6,8 +6,9 @@ Every function takes DataFrames with the columns of
 the same folder, then :func:`os.replace`) and returns the path.
 
 matplotlib is imported inside the functions so that importing this module (and starting the
-CLI) stays fast. Figures are built on the Agg canvas directly, never through ``pyplot``, so no
-global backend is switched and no figure outlives its call.
+CLI) stays fast. Figures are built on the Agg canvas directly, never through ``pyplot``, with
+fixed margins, and written by :func:`~hgvmodel.analysis.canvas.save_figure`
+(:mod:`hgvmodel.analysis.canvas`).
 
 References
 ----------
@@ -17,22 +18,45 @@ References
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from hgvmodel.analysis.canvas import (  # noqa: F401 (figure_axes, save_figure: used by studies)
+    AXES_MARGINS,
+    DPI,
+    FIGSIZE_IN,
+    TITLE_PLACE,
+    figure_axes,
+    grid_margins,
+    save_figure,
+)
+
 if TYPE_CHECKING:
     import pandas as pd
-    from matplotlib.axes import Axes
 
-FIGSIZE_IN = (7.0, 4.5)
-DPI = 120
-#: Margins of :func:`figure_axes`' axes (fractions of the figure), room for a title, tick
-#: labels of up to six characters and axis labels.
-AXES_MARGINS = {"left": 0.115, "right": 0.975, "bottom": 0.115, "top": 0.925}
+#: Margins of :func:`plot_verification`'s 2 x 3 grid [in]
+#: (:func:`~hgvmodel.analysis.canvas.grid_margins`): room for the two-line title, each panel's
+#: title, y tick labels of up to six characters and labels.
+VERIFICATION_MARGINS_IN = {
+    "left": 0.9,
+    "right": 0.15,
+    "bottom": 0.55,
+    "top": 0.8,
+    "wgap": 0.85,
+    "hgap": 0.4,
+}
+#: Margins of :func:`plot_mesh_convergence`'s rows of two axes [in] (the top one without a
+#: title): room for objective tick labels of up to eight characters ("−0.59005").
+MESH_CONVERGENCE_MARGINS_IN = {
+    "left": 1.15,
+    "right": 0.15,
+    "bottom": 0.55,
+    "wgap": 0.95,
+    "hgap": 0.85,
+}
 TIME_LABEL = "time [s]"
 LIMIT_STYLE = {"linestyle": "--", "linewidth": 1.0}
 
@@ -495,40 +519,37 @@ def plot_verification(trajectory, propagated, out_path, *, title: str | None = N
         scale = np.max(np.abs(collocation)) + STATE_UNITS[name]
         errors.append(np.max(np.abs(np.asarray(propagated.states[name]) - collocation)) / scale)
     path = Path(out_path)
-    figure = Figure(figsize=(11.0, 6.5), dpi=DPI, layout="constrained")
+    figure = Figure(figsize=(11.0, 6.5), dpi=DPI)
     FigureCanvasAgg(figure)
+    grid_margins(figure, 2, 3, **VERIFICATION_MARGINS_IN)
     axes = figure.subplots(2, 3, sharex=True)
     markers = {"marker": "o", "markersize": 3, "linestyle": "none", "fillstyle": "none"}
-    try:
-        panels = zip(axes.flat, _VERIFICATION_PANELS, errors, strict=True)
-        for ax, (name, label, factor), error in panels:
-            ax.plot(
-                propagated.time,
-                np.asarray(propagated.states[name]) * factor,
-                "-",
-                color="tab:blue",
-                linewidth=1.2,
-                label="re-propagated (DOP853)",
-            )
-            ax.plot(
-                trajectory.time,
-                np.asarray(trajectory.states[name]) * factor,
-                color="tab:red",
-                label="collocation nodes",
-                **markers,
-            )
-            ax.set_ylabel(label)
-            ax.set_title(f"max normalized error {error:.2e}", fontsize=9)
-            ax.grid(True, alpha=0.35)
-        for ax in axes[-1]:
-            ax.set_xlabel(TIME_LABEL)
-        axes.flat[0].legend(fontsize=8)
-        heading = title or "Collocation solution vs re-propagated control"
-        figure.suptitle(f"{heading}\nmax normalized state error {max(errors):.3e}", fontsize=11)
-        save_figure(figure, path)
-    finally:
-        figure.clear()
-    return path
+    panels = zip(axes.flat, _VERIFICATION_PANELS, errors, strict=True)
+    for ax, (name, label, factor), error in panels:
+        ax.plot(
+            propagated.time,
+            np.asarray(propagated.states[name]) * factor,
+            "-",
+            color="tab:blue",
+            linewidth=1.2,
+            label="re-propagated (DOP853)",
+        )
+        ax.plot(
+            trajectory.time,
+            np.asarray(trajectory.states[name]) * factor,
+            color="tab:red",
+            label="collocation nodes",
+            **markers,
+        )
+        ax.set_ylabel(label)
+        ax.set_title(f"max normalized error {error:.2e}", fontsize=9, **TITLE_PLACE)
+        ax.grid(True, alpha=0.35)
+    for ax in axes[-1]:
+        ax.set_xlabel(TIME_LABEL)
+    axes.flat[0].legend(fontsize=8)
+    heading = title or "Collocation solution vs re-propagated control"
+    figure.suptitle(f"{heading}\nmax normalized state error {max(errors):.3e}", fontsize=11)
+    return save_figure(figure, path)
 
 
 def plot_mesh_convergence(table: pd.DataFrame, out_path, *, title: str | None = None) -> Path:
@@ -561,79 +582,46 @@ def plot_mesh_convergence(table: pd.DataFrame, out_path, *, title: str | None = 
     if not cases:
         raise ValueError("no mesh-convergence rows to plot")
     path = Path(out_path)
-    figure = Figure(figsize=(10.0, 3.6 * len(cases)), dpi=DPI, layout="constrained")
+    figure = Figure(figsize=(10.0, 3.6 * len(cases)), dpi=DPI)
     FigureCanvasAgg(figure)
+    margins = {**MESH_CONVERGENCE_MARGINS_IN, "top": 0.7 if title else 0.35}
+    grid_margins(figure, len(cases), 2, **margins)
     axes = np.atleast_2d(figure.subplots(len(cases), 2, squeeze=False))
-    try:
-        for (objective_ax, error_ax), case in zip(axes, cases, strict=True):
-            rows = table[table["case"] == case] if case else table
-            rows = rows.sort_values("elements")
-            solved = rows.dropna(subset=["objective"])
-            objective_ax.plot(solved["elements"], solved["objective"], "o-")
-            objective_ax.ticklabel_format(axis="y", useOffset=False)
-            objective_ax.set(xlabel="elements", ylabel="objective (IPOPT, scaled)")
-            objective_ax.set_title(f"{case}: objective" if case else "objective", fontsize=10)
-            for column, label in (
-                ("max_state_error", "max state error (re-propagation)"),
-                ("max_element_error", "max element error (local)"),
-            ):
-                points = rows[(rows[column] > 0) & np.isfinite(rows[column])]
-                error_ax.loglog(points["elements"], points[column], "o-", label=label)
-            error_ax.set(xlabel="elements", ylabel="normalized error")
-            error_ax.set_title(
-                f"{case}: verification error" if case else "verification error", fontsize=10
-            )
-            if error_ax.get_legend_handles_labels()[0]:
-                error_ax.legend(fontsize=8)
-            for ax in (objective_ax, error_ax):
-                ax.set_xscale("log")
-                ax.set_xticks(rows["elements"].to_numpy(), [str(n) for n in rows["elements"]])
-                ax.minorticks_off()
-                ax.grid(True, alpha=0.35)
-        if title:
-            figure.suptitle(title, fontsize=11)
-        save_figure(figure, path)
-    finally:
-        figure.clear()
-    return path
+    for (objective_ax, error_ax), case in zip(axes, cases, strict=True):
+        rows = table[table["case"] == case] if case else table
+        rows = rows.sort_values("elements")
+        solved = rows.dropna(subset=["objective"])
+        objective_ax.plot(solved["elements"], solved["objective"], "o-")
+        objective_ax.ticklabel_format(axis="y", useOffset=False)
+        objective_ax.set(xlabel="elements", ylabel="objective (IPOPT, scaled)")
+        objective_ax.set_title(
+            f"{case}: objective" if case else "objective", fontsize=10, **TITLE_PLACE
+        )
+        for column, label in (
+            ("max_state_error", "max state error (re-propagation)"),
+            ("max_element_error", "max element error (local)"),
+        ):
+            points = rows[(rows[column] > 0) & np.isfinite(rows[column])]
+            error_ax.loglog(points["elements"], points[column], "o-", label=label)
+        error_ax.set(xlabel="elements", ylabel="normalized error")
+        error_ax.set_title(
+            f"{case}: verification error" if case else "verification error",
+            fontsize=10,
+            **TITLE_PLACE,
+        )
+        if error_ax.get_legend_handles_labels()[0]:
+            error_ax.legend(fontsize=8)
+        for ax in (objective_ax, error_ax):
+            ax.set_xscale("log")
+            ax.set_xticks(rows["elements"].to_numpy(), [str(n) for n in rows["elements"]])
+            ax.minorticks_off()
+            ax.grid(True, alpha=0.35)
+    if title:
+        figure.suptitle(title, fontsize=11)
+    return save_figure(figure, path)
 
 
 # --- shared helpers -------------------------------------------------------------------------
-
-
-@contextmanager
-def figure_axes(path: Path, title: str, xlabel: str, ylabel: str) -> Iterator[Axes]:
-    """Yield fresh axes; on clean exit add labels, grid and legend and save ``path`` atomically."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    # fixed margins for the one-axes figures: matplotlib's constrained layout measured every
-    # text for ~35 % of a figure's drawing time (523 vs 339 ms)
-    figure = Figure(figsize=FIGSIZE_IN, dpi=DPI)
-    figure.subplots_adjust(**AXES_MARGINS)
-    FigureCanvasAgg(figure)
-    ax = figure.add_subplot()
-    try:
-        yield ax
-        ax.set_title(title, fontsize=11)
-        ax.set(xlabel=xlabel, ylabel=ylabel)
-        ax.grid(True, alpha=0.35)
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
-        save_figure(figure, path)
-    finally:
-        figure.clear()
-
-
-def save_figure(figure, path: Path) -> Path:
-    """Write ``figure`` as PNG atomically (temporary file next to ``path``, then rename)."""
-    import io
-
-    from hgvmodel.storage import atomic_write_bytes
-
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png")
-    return atomic_write_bytes(Path(path), buffer.getvalue())
 
 
 def _column(frame: pd.DataFrame, column: str, key: str | None = None) -> pd.Series:

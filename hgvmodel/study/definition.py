@@ -1,5 +1,7 @@
 """A study: a named sequence of continuation steps with its analyses, figures and report
-(:class:`Study`), and what running it gives (:class:`StudyResult`)."""
+(:class:`Study`), and what running it gives (:class:`StudyResult`). :data:`FigurePlan` and
+:class:`TwoPartReport` let a study's figures and report be drawn beside each other, on every
+core (:mod:`hgvmodel.study.products`)."""
 
 from __future__ import annotations
 
@@ -25,14 +27,41 @@ if TYPE_CHECKING:
     import pandas as pd
 
 
+#: A study's figures as independent drawing tasks: ``(name, draw)`` pairs, ``draw()`` writing
+#: its figure(s) and returning the path, a list of paths, or ``None`` (nothing to draw).
+FigurePlan = list[tuple[str, Callable[[], object]]]
+
+
+@dataclass(frozen=True)
+class TwoPartReport:
+    """A report written in two parts, so that its costly part is drawn beside the figures:
+    ``draft(result, out)`` (in a worker, while the figures are drawn; what it returns must
+    pickle) and ``finish(draft, out)``, which writes the report once every figure is on disk
+    (e.g. listing them). Called as ``report(result, out)``, it does both at once."""
+
+    draft: Callable[[StudyResult, Path], object]
+    finish: Callable[[object, Path], Path]
+
+    def __post_init__(self) -> None:
+        require_callable("TwoPartReport.draft", self.draft, optional=False)
+        require_callable("TwoPartReport.finish", self.finish, optional=False)
+
+    def __call__(self, result: StudyResult, out: Path) -> Path:
+        return self.finish(self.draft(result, out), out)
+
+
 @dataclass(frozen=True, kw_only=True)
 class Study:
     """A named sequence of continuation steps with its own figures and report.
 
-    ``figures(result, folder)`` and ``report(result, folder)`` are optional study-specific
-    writers called after the steps run. ``summary_columns(outcome)`` (optional) gives extra
-    columns of a step's row in ``summary.csv`` (e.g. a result in the units of the study's
-    source), ``{column: value}``; it is called for every step, solved or not.
+    ``figures(result, folder)`` (draws every figure) or ``figure_plan(result, folder)`` (the
+    figures as a :data:`FigurePlan`, each drawn as a task of its own, a figure that cannot
+    be drawn from what is there -- ``KeyError``, ``ValueError`` -- skipped with a warning),
+    and ``report(result, folder)`` (or a :class:`TwoPartReport`) are optional study-specific
+    writers called after the steps run; a plain ``report`` is called once every figure is
+    written. ``summary_columns(outcome)`` (optional) gives extra columns of a step's row in
+    ``summary.csv`` (e.g. a result in the units of the study's source), ``{column: value}``;
+    it is called for every step, solved or not.
     """
 
     name: str
@@ -40,6 +69,7 @@ class Study:
     steps: tuple[Step, ...]
     solver: SolverOptions = field(default_factory=SolverOptions)
     figures: Callable[[StudyResult, Path], list[Path]] | None = None
+    figure_plan: Callable[[StudyResult, Path], FigurePlan] | None = None
     report: Callable[[StudyResult, Path], Path] | None = None
     analyses: tuple[Callable[[StudyResult], dict[str, pd.DataFrame]], ...] = ()
     configuration: dict = field(default_factory=dict)
@@ -55,8 +85,10 @@ class Study:
             require_instance(f"study.steps[{position}]", step, (Propagate, Solve))
         object.__setattr__(self, "steps", steps)
         require_instance("study.solver", self.solver, SolverOptions)
-        for name in ("figures", "report", "summary_columns"):
+        for name in ("figures", "figure_plan", "report", "summary_columns"):
             require_callable(f"study.{name}", getattr(self, name))
+        if self.figures is not None and self.figure_plan is not None:
+            raise InputError("study.figures and study.figure_plan: give one of them, not both")
         analyses = require_tuple("study.analyses", self.analyses, what="a tuple of functions")
         for position, analysis in enumerate(analyses):
             require_callable(f"study.analyses[{position}]", analysis, optional=False)

@@ -1,5 +1,6 @@
-"""A study's files: step tables, the analyses' tables (with the key that vouches for them),
-figures, the report and the manifest, each written atomically.
+"""A study's files: step tables, the analyses' tables (with the key that vouches for them)
+and the manifest, each written atomically (the figures and the report:
+:mod:`hgvmodel.study.products`).
 
 Integrity: ``tables/analyses.json`` records the SHA-256 of every analysis table and a
 checksum of itself, and ``manifest.json`` the SHA-256 of every table the run wrote
@@ -15,14 +16,13 @@ import io
 import json
 import platform
 import sys
-import time
 import warnings
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from hgvmodel.analysis.verification import VERIFY_TOLERANCE
-from hgvmodel.continuation.store import StepStore, folder_name
+from hgvmodel.continuation.store import StepStore
 from hgvmodel.errors import StoredTableWarning
 from hgvmodel.storage import (
     atomic_write_bytes,
@@ -32,7 +32,6 @@ from hgvmodel.storage import (
     csv_bytes,
 )
 from hgvmodel.study.definition import StudyResult
-from hgvmodel.study.parallel import abandon, fork_pool
 
 #: Format of ``tables/analyses.json``: 2 records the tables' checksums and its own.
 ANALYSES_FORMAT = 2
@@ -113,69 +112,6 @@ def load_analyses(out: Path, key: str) -> dict[str, pd.DataFrame] | None:
             return None
         tables[name] = pd.read_csv(io.BytesIO(data))
     return tables
-
-
-def write_products(result: StudyResult, out: Path, *, figures: bool) -> None:
-    """The figures and the report (the analyses' tables are on disk already: written with
-    their key by :func:`store_analyses`, or the ones it loaded).
-
-    With more than one CPU (and ``fork``), the verification figures are drawn in a child
-    process while this one draws the study's figures and report; a failure in either is
-    raised here.
-    """
-    started = time.perf_counter()
-    if figures:  # loaded once here, not in every forked worker
-        import matplotlib.backends.backend_agg  # noqa: F401
-        import matplotlib.figure  # noqa: F401
-    jobs = verification_figure_jobs(result, out / "figures" / "verification") if figures else []
-    pool = fork_pool(workers=1) if len(jobs) > 1 else None
-    try:
-        pending = pool.submit(draw_verification_figures, jobs) if pool else None
-        if pending is None and jobs:
-            draw_verification_figures(jobs)
-        if figures and result.study.figures is not None:
-            result.study.figures(result, out / "figures")
-        if result.study.report is not None:
-            result.study.report(result, out)
-        if pending is not None:
-            pending.result()
-    except BaseException:  # an interrupt, a failed figure: stop the worker now
-        if pool is not None:
-            abandon(pool)
-        raise
-    if pool is not None:
-        pool.shutdown()
-    result.timings["figures_and_report_s"] = time.perf_counter() - started
-
-
-def verification_figure_jobs(result: StudyResult, folder: Path) -> list[tuple]:
-    """``(trajectory, propagated, path, title)`` for each step chosen for a verification
-    figure (every solved step unless the study names some)."""
-    jobs = []
-    chosen = result.study.verification_figures
-    for outcome in result.outcomes:
-        check = result.verifications.get(outcome.name)
-        if check is not None and (chosen is None or outcome.name in chosen):
-            path = folder / f"{folder_name(outcome.index, outcome.name)}.png"
-            jobs.append(
-                (
-                    outcome.trajectory,
-                    check.propagated,
-                    path,
-                    f"{outcome.name}: collocation vs DOP853",
-                )
-            )
-    return jobs
-
-
-def draw_verification_figures(jobs: list[tuple]) -> list[Path]:
-    """One figure per job: collocation nodes over the re-propagated states."""
-    from hgvmodel.analysis.plotting import plot_verification
-
-    return [
-        plot_verification(trajectory, propagated, path, title=title)
-        for trajectory, propagated, path, title in jobs
-    ]
 
 
 def _versions() -> dict[str, str]:

@@ -44,11 +44,11 @@ from hgvmodel.study.outputs import (
     merged_summary,
     recorded_checksum,
     store_analyses,
-    write_products,
     write_steps,
     write_table,
 )
 from hgvmodel.study.parallel import map_in_pool
+from hgvmodel.study.products import write_products
 from hgvmodel.validation import (
     require_bool,
     require_callable,

@@ -33,6 +33,7 @@ def study(mesh: Mesh | None = None):
     step's mesh, default 50 elements x 3 Radau points)."""
     from hgvmodel.solver import SolverOptions
     from hgvmodel.study import Study
+    from hgvmodel.study.definition import TwoPartReport
 
     from .analyses import analyses
     from .definition import (
@@ -44,8 +45,8 @@ def study(mesh: Mesh | None = None):
         TARGET_LONGITUDE,
         derived_name,
     )
-    from .figures import figures
-    from .report import report
+    from .figures import figure_plan
+    from .report import report_draft, report_finish
 
     return Study(
         name="thesis",
@@ -54,15 +55,15 @@ def study(mesh: Mesh | None = None):
         steps=tuple(steps(mesh)),
         solver=SolverOptions(mu_init=COLD_MU_INIT),
         # a figure each for Steps 1-3 and each model's tightest step (every step's errors
-        # are in summary.csv; a figure costs ~0.5 s)
+        # are in summary.csv; a figure costs ~0.3 s of CPU)
         verification_figures=(
             STEP1,
             STEP2,
             STEP3,
             *(derived_name(model, 7) for model in HEATING_MODELS),
         ),
-        figures=figures,
-        report=report,
+        figure_plan=figure_plan,  # each figure a task on the cores, beside the report's draft
+        report=TwoPartReport(draft=report_draft, finish=report_finish),
         analyses=(analyses,),
         configuration={
             "step0_state": STEP0_STATE,

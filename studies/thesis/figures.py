@@ -10,7 +10,6 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
-import warnings
 from collections.abc import Callable
 from functools import partial
 from pathlib import Path
@@ -58,6 +57,16 @@ FRONTIER_QUANTITIES = (
     ("flight_time_s", "flight time [s]"),
     ("heat_load_MJ_m2", "own-model heat load [MJ/m²]"),
 )
+#: Margins of the frontier figure [in] (:func:`hgvmodel.analysis.canvas.grid_margins`):
+#: fixed, not matplotlib's constrained layout (measured 0.84 s of drawing for the figure).
+FRONTIER_MARGINS_IN = {
+    "left": 0.95,
+    "right": 0.2,
+    "bottom": 0.6,
+    "top": 0.35,
+    "wgap": 0.0,
+    "hgap": 0.2,
+}
 
 Plan = list[tuple[str, Callable[[], object]]]
 
@@ -113,23 +122,22 @@ def plot_lowest_limit_frontier(result, path: Path) -> Path | None:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(7.0, 9.0), dpi=120, layout="constrained")
+    from hgvmodel.analysis.canvas import TITLE_PLACE, grid_margins, save_figure
+
+    figure = Figure(figsize=(7.0, 9.0), dpi=120)
     FigureCanvasAgg(figure)
+    grid_margins(figure, len(FRONTIER_QUANTITIES), 1, **FRONTIER_MARGINS_IN)
     axes = figure.subplots(len(FRONTIER_QUANTITIES), 1, sharex=True)
     for ax, (column, ylabel) in zip(axes, FRONTIER_QUANTITIES, strict=True):
         _frontier_axis(ax, series, column, ylabel)
     axes[0].set_title(
         "Lowest-limit frontier: converged trials and Steps 4-7 (open), dotted = lowest limit",
         fontsize=10,
+        **TITLE_PLACE,
     )
     axes[0].legend(fontsize=8)
     axes[-1].set_xlabel("enforced heat-rate limit [kW/m²] (own model)")
-    try:
-        from hgvmodel.analysis.plotting import save_figure
-
-        return save_figure(figure, path)
-    finally:
-        figure.clear()
+    return save_figure(figure, path)
 
 
 def _draw_continuation(result, folder: Path) -> list[Path] | None:
@@ -361,41 +369,17 @@ def figure_plan(result, folder: Path) -> Plan:
     ]
 
 
-#: The plan being drawn, for the forked workers of :func:`figures` (they inherit it).
-_PLAN: Plan = []
-
-
-def _draw(index: int) -> tuple[str, object, str | None]:
-    """Draw the plan's figure ``index``: (name, what it wrote, why it was skipped)."""
-    name, draw = _PLAN[index]
-    try:
-        return name, draw(), None
-    except (KeyError, ValueError) as error:
-        return name, None, str(error)
-
-
 def figures(result, folder) -> list[Path]:
     """Write thesis Figs 25-42 and the lowest-limit frontier as PNGs; return the files.
 
-    The figures are drawn on both cores (forked workers, :func:`map_in_pool`; measured: 25
-    figures, ~0.4 s each). A figure whose steps did not converge is left out (its steps have
-    no trajectory); a figure that cannot be drawn from what is there is skipped with a
-    warning.
+    The figures of :func:`figure_plan` are drawn on every core
+    (:func:`hgvmodel.study.products.draw_figure_plan`; ``hgv study thesis`` draws them beside
+    its report and verification figures). A figure whose steps did not converge is left out
+    (its steps have no trajectory); a figure that cannot be drawn from what is there is
+    skipped with a warning.
     """
-    from hgvmodel.study.parallel import map_in_pool
+    from hgvmodel.study.products import draw_figure_plan
 
-    global _PLAN
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    _PLAN = figure_plan(result, folder)
-    try:
-        drawn = map_in_pool(_draw, list(range(len(_PLAN))))
-    finally:
-        _PLAN = []
-    paths: list[Path] = []
-    for name, written, skipped in drawn:
-        if skipped is not None:
-            warnings.warn(f"thesis report: figure {name} skipped: {skipped}", stacklevel=2)
-        elif written is not None:
-            paths.extend(written if isinstance(written, list) else [Path(written)])
-    return paths
+    return draw_figure_plan(figure_plan(result, folder), "thesis report")

@@ -238,8 +238,9 @@ def _figures_section(out: Path) -> str:
     return lines(heading, "", *[render("report", "figure", name=name) for name in files], "")
 
 
-def report(result, out) -> Path:
-    """Write ``out/report.md`` and ``out/tables/table8.md``, ``table9.md``; return report.md."""
+def report_draft(result, out) -> list[str]:
+    """Write ``out/tables/table8.md``, ``table9.md``; return the sections of ``report.md``
+    but the figure list (which :func:`report_finish` reads from the figures on disk)."""
     from hgvmodel.storage import atomic_write_text
 
     from .evidence import evidence
@@ -251,7 +252,7 @@ def report(result, out) -> Path:
         text = render("tables", f"{name}_file", table=table)
         atomic_write_text(out / "tables" / f"{name}.md", text)
     claim_table = claims(result)
-    sections = [
+    return [
         _intro(result),
         _glance(result, facts, claim_table),
         lines(render("report", "table8", table=table8_md), ""),
@@ -263,6 +264,21 @@ def report(result, out) -> Path:
         differences_section(facts),
         _decisions_section(result, facts),
         _solver_section(result),
-        _figures_section(out),
     ]
-    return atomic_write_text(out / "report.md", "\n".join(sections).rstrip() + "\n")
+
+
+def report_finish(sections: list[str], out) -> Path:
+    """Write ``out/report.md``: the sections of :func:`report_draft` and the list of the
+    figures in ``out/figures``."""
+    from hgvmodel.storage import atomic_write_text
+
+    out = Path(out)
+    text = "\n".join([*sections, _figures_section(out)]).rstrip() + "\n"
+    return atomic_write_text(out / "report.md", text)
+
+
+def report(result, out) -> Path:
+    """Write ``out/report.md`` and ``out/tables/table8.md``, ``table9.md``; return report.md.
+    (``hgv study thesis`` runs :func:`report_draft` beside the figures, then
+    :func:`report_finish`.)"""
+    return report_finish(report_draft(result, out), out)
