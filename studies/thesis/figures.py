@@ -353,19 +353,21 @@ def _heat_load_figures(result, folder: Path) -> Plan:
 
 
 def figure_plan(result, folder: Path) -> Plan:
-    """(figure name, draw) pairs for every figure whose steps have a trajectory."""
+    """(figure name, draw) pairs for every figure whose steps have a trajectory, the longest
+    to draw first (Figs 25-28, four figures, and the frontier, ~0.4 s each; the others ~0.1
+    s), so that the cores drawing them finish together."""
     return [
         ("figs 25-28", partial(_draw_continuation, result, folder)),
+        (
+            FIGURE["frontier"],
+            partial(plot_lowest_limit_frontier, result, folder / FIGURE["frontier"]),
+        ),
         *_step3_figures(result, folder),
         *_per_model_figures(result, folder),
         *_own_heat_rate_figures(result, folder),
         *_step7_figures(result, folder),
         *_tradeoff_figures(result, folder),
         *_heat_load_figures(result, folder),
-        (
-            FIGURE["frontier"],
-            partial(plot_lowest_limit_frontier, result, folder / FIGURE["frontier"]),
-        ),
     ]
 
 
