@@ -18,8 +18,7 @@ import pytest
 from hgvmodel.continuation import Propagate
 from hgvmodel.errors import InputError
 from hgvmodel.physics.vehicle import HARV
-from hgvmodel.study import Study, StudyResult, parallel, products
-from hgvmodel.study.definition import TwoPartReport
+from hgvmodel.study import Study, StudyResult, TwoPartReport, parallel, products
 
 STEP = Propagate(
     name="guess",

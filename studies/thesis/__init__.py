@@ -32,8 +32,7 @@ def study(mesh: Mesh | None = None):
     """The thesis continuation study as a :class:`hgvmodel.study.Study` (``mesh``: every
     step's mesh, default 50 elements x 3 Radau points)."""
     from hgvmodel.solver import SolverOptions
-    from hgvmodel.study import Study
-    from hgvmodel.study.definition import TwoPartReport
+    from hgvmodel.study import Study, TwoPartReport
 
     from .analyses import analyses
     from .definition import (
