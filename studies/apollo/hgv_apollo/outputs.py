@@ -161,10 +161,45 @@ def figures(result, folder) -> list[Path]:
     return paths
 
 
-def _states_figure(result, outcome, path: Path) -> Path:
+#: Margins of the figures [in] (``hgvmodel.analysis.canvas.grid_margins``): fixed, not
+#: matplotlib's constrained layout, which measures every text and, in ``savefig``, draws a
+#: figure twice.
+STATES_MARGINS_IN = {
+    "left": 0.8,
+    "right": 0.15,
+    "bottom": 0.55,
+    "top": 0.45,
+    "wgap": 0.85,
+    "hgap": 0.2,
+}
+CONVERGENCE_MARGINS_IN = {
+    "left": 0.85,
+    "right": 0.2,
+    "bottom": 0.6,
+    "top": 0.4,
+    "wgap": 0,
+    "hgap": 0,
+}
+
+
+def _canvas(size: tuple[float, float], rows: int, columns: int, margins: dict):
+    """A figure of ``size`` [in] at 120 dpi on the Agg canvas, its ``rows`` x ``columns``
+    grid placed by ``margins``."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(11, 7.5), layout="constrained")
+    from hgvmodel.analysis.canvas import grid_margins
+
+    figure = Figure(figsize=size, dpi=120)
+    FigureCanvasAgg(figure)
+    grid_margins(figure, rows, columns, **margins)
+    return figure
+
+
+def _states_figure(result, outcome, path: Path) -> Path:
+    from hgvmodel.analysis.canvas import save_figure
+
+    figure = _canvas((11, 7.5), 2, 2, STATES_MARGINS_IN)
     axes = figure.subplots(2, 2, sharex=True).ravel()
     time, x, u = in_problem_units(outcome.trajectory)
     check = result.verifications.get(outcome.name)
@@ -191,15 +226,14 @@ def _states_figure(result, outcome, path: Path) -> Path:
         f"Apollo reentry, minimum heating (Stoer & Bulirsch §7.3.7): T = "
         f"{outcome.trajectory.final_time:.4f} s, J = {outcome.solve.objective:.8f}"
     )
-    figure.savefig(path, dpi=120)
-    return path
+    return save_figure(figure, path)
 
 
 def _convergence_figure(table: pd.DataFrame, path: Path) -> Path:
-    from matplotlib.figure import Figure
+    from hgvmodel.analysis.canvas import TITLE_PLACE, save_figure
 
     solved = table.dropna(subset=["objective_error"])
-    figure = Figure(figsize=(6.5, 4.5), layout="constrained")
+    figure = _canvas((6.5, 4.5), 1, 1, CONVERGENCE_MARGINS_IN)
     axis = figure.subplots()
     elements = solved["elements"].to_numpy(dtype=float)
     axis.loglog(
@@ -216,9 +250,8 @@ def _convergence_figure(table: pd.DataFrame, path: Path) -> Path:
     axis.set_ylabel("relative error against the necessary conditions")
     axis.grid(alpha=0.3, which="both")
     axis.legend(fontsize=8)
-    axis.set_title("Apollo: mesh convergence")
-    figure.savefig(path, dpi=120)
-    return path
+    axis.set_title("Apollo: mesh convergence", **TITLE_PLACE)
+    return save_figure(figure, path)
 
 
 # --- report -----------------------------------------------------------------------------------
