@@ -200,6 +200,18 @@ def _rate_history(trajectory, limited: bool) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(times), np.concatenate(rates)
 
 
+#: Margins of :func:`figure` [in] (``hgvmodel.analysis.canvas.grid_margins``): fixed, not
+#: matplotlib's constrained layout; room for tick labels of up to seven characters.
+FIGURE_MARGINS_IN = {
+    "left": 1.0,
+    "right": 0.15,
+    "bottom": 0.55,
+    "top": 0.35,
+    "wgap": 0.9,
+    "hgap": 0.6,
+}
+
+
 def figure(cases: dict[str, list[StepOutcome]], path) -> Path:
     """Bank [deg] (top) and bank rate [deg/s] (bottom) vs time, one column per case, one line
     per limit. The rate axis spans 1.3 times the unlimited optimum's largest rate; a solve
@@ -208,16 +220,15 @@ def figure(cases: dict[str, list[StepOutcome]], path) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from hgvmodel.analysis.plotting import save_figure
+    from hgvmodel.analysis.canvas import grid_margins, save_figure
 
-    canvas = Figure(figsize=(12.0, 7.5), dpi=110, layout="constrained")
+    canvas = Figure(figsize=(12.0, 7.5), dpi=110)
     FigureCanvasAgg(canvas)
+    grid_margins(canvas, 2, len(cases), **FIGURE_MARGINS_IN)
     axes = canvas.subplots(2, len(cases), squeeze=False)
     for column, (case, outcomes) in enumerate(cases.items()):
         _plot_case(axes[0, column], axes[1, column], case, outcomes)
-    path = save_figure(canvas, Path(path))
-    canvas.clear()
-    return path
+    return save_figure(canvas, Path(path))
 
 
 def _plot_case(top, bottom, case: str, outcomes: list[StepOutcome]) -> None:
@@ -238,13 +249,12 @@ def _plot_case(top, bottom, case: str, outcomes: list[StepOutcome]) -> None:
         if np.max(np.abs(rate)) > span:
             off_scale.append(f"{limit:g} deg/s: {np.max(np.abs(rate)):.2f}")
     note = f" (off scale: {'; '.join(off_scale)} deg/s)" if off_scale else ""
-    top.set(title=f"{case}: bank angle", ylabel="bank [deg]")
-    bottom.set(
-        title=f"{case}: bank rate{note}",
-        xlabel="time [s]",
-        ylabel="d bank/dt [deg/s]",
-        ylim=(-span, span),
-    )
+    from hgvmodel.analysis.canvas import TITLE_PLACE
+
+    top.set(ylabel="bank [deg]")
+    top.set_title(f"{case}: bank angle", **TITLE_PLACE)
+    bottom.set(xlabel="time [s]", ylabel="d bank/dt [deg/s]", ylim=(-span, span))
+    bottom.set_title(f"{case}: bank rate{note}", **TITLE_PLACE)
     for ax in (top, bottom):
         ax.grid(True, alpha=0.35)
         ax.legend(fontsize=8)
