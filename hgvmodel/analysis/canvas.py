@@ -5,9 +5,11 @@ matplotlib is imported inside the functions (importing this module stays fast); 
 never made through ``pyplot``, so no global backend is switched and no figure outlives its
 call (each is garbage once written).
 
-Measured (in-process, one figure at a time, the thesis study's numbers): a one-axes figure
-~0.1 s, a 2 x 3 verification figure ~0.35 s, against ~0.15 and ~0.8 s with matplotlib's
-constrained layout, ``savefig``'s PNG defaults and ``Figure.clear`` after each.
+Measured (CPU, in-process, one figure at a time, the thesis study's figures; medians of 4
+rounds interleaved with the version before): a one-axes figure 0.09-0.15 s against
+0.12-0.18 s (``savefig``'s PNG, auto-placed titles, ``Figure.clear`` after each), a 2 x 3
+verification figure 0.32-0.45 s against 0.77-0.93 s (constrained layout too); the 31 figures
+and the report 5.7 s against 9.3 s.
 """
 
 from __future__ import annotations
@@ -57,8 +59,9 @@ def grid_margins(figure, rows: int, columns: int, *, left, right, bottom, top, w
     """Fixed margins of a ``rows`` x ``columns`` grid of axes, in inches: from the figure's
     edges (``left``, ``right``, ``bottom``, ``top``) and between the axes (``wgap``,
     ``hgap``), for ``figure.subplots`` called after. Instead of matplotlib's constrained
-    layout, which measures every text of the figure, and in ``savefig`` draws it twice:
-    measured 0.8 s of the 1.1 s a verification figure took."""
+    layout, which measures every text of the figure on each draw, and ``savefig`` draws a
+    figure with it twice (a verification figure: 0.34 s of CPU instead of 0.82 s, with the
+    PNG and title changes of this module)."""
     width, height = figure.get_size_inches()
     axes_width = (width - left - right - (columns - 1) * wgap) / columns
     axes_height = (height - bottom - top - (rows - 1) * hgap) / rows

@@ -14,8 +14,11 @@ what is there: skipped with a warning naming it. Any other exception, and an int
 the workers at once (:func:`~hgvmodel.study.parallel.abandon`) and is raised here. Every file
 is written atomically by the task that draws it.
 
-Measured (``benchmarks/figures.py``, the thesis study resumed): the thesis' 31 figures and
-its report take ~5.5 s of CPU, ~2.9 s of wall time on 2 cores.
+Measured (the thesis study resumed, side by side with the version before this one, which drew
+the verification figures in one worker while this process drew the others through a second
+pool, 3 processes on 2 cores, then wrote the report alone): ``figures_and_report_s`` 0.60x
+(8.7 s against 14.5 s, median of 6 interleaved rounds on the shared machine at a load of 3-4),
+the whole resumed process 0.75x. ``benchmarks/figures.py`` measures it.
 """
 
 from __future__ import annotations

@@ -58,7 +58,8 @@ FRONTIER_QUANTITIES = (
     ("heat_load_MJ_m2", "own-model heat load [MJ/m²]"),
 )
 #: Margins of the frontier figure [in] (:func:`hgvmodel.analysis.canvas.grid_margins`):
-#: fixed, not matplotlib's constrained layout (measured 0.84 s of drawing for the figure).
+#: fixed, not matplotlib's constrained layout (measured: 0.39 s of CPU instead of 0.75 s,
+#: with :mod:`hgvmodel.analysis.canvas`' PNG and title changes).
 FRONTIER_MARGINS_IN = {
     "left": 0.95,
     "right": 0.2,
