@@ -161,9 +161,8 @@ def figures(result, folder) -> list[Path]:
     return paths
 
 
-#: Margins of the figures [in] (``hgvmodel.analysis.canvas.grid_margins``): fixed, not
-#: matplotlib's constrained layout, which measures every text and, in ``savefig``, draws a
-#: figure twice.
+#: Margins of the figures [in] (:func:`_canvas`): fixed, not matplotlib's constrained layout,
+#: which measures every text and, in ``savefig``, draws a figure twice.
 STATES_MARGINS_IN = {
     "left": 0.8,
     "right": 0.15,
@@ -183,22 +182,27 @@ CONVERGENCE_MARGINS_IN = {
 
 
 def _canvas(size: tuple[float, float], rows: int, columns: int, margins: dict):
-    """A figure of ``size`` [in] at 120 dpi on the Agg canvas, its ``rows`` x ``columns``
-    grid placed by ``margins``."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    """A figure of ``size`` [in] at 120 dpi, its ``rows`` x ``columns`` grid placed by
+    ``margins`` [in] from the edges and between the axes (as hgvmodel's ``grid_margins``;
+    this package uses only hgvmodel's plugin contract and public API)."""
     from matplotlib.figure import Figure
 
-    from hgvmodel.analysis.canvas import grid_margins
-
+    width, height = size
+    axes_width = width - margins["left"] - margins["right"] - (columns - 1) * margins["wgap"]
+    axes_height = height - margins["bottom"] - margins["top"] - (rows - 1) * margins["hgap"]
     figure = Figure(figsize=size, dpi=120)
-    FigureCanvasAgg(figure)
-    grid_margins(figure, rows, columns, **margins)
+    figure.subplots_adjust(
+        left=margins["left"] / width,
+        right=1.0 - margins["right"] / width,
+        bottom=margins["bottom"] / height,
+        top=1.0 - margins["top"] / height,
+        wspace=margins["wgap"] * columns / axes_width,
+        hspace=margins["hgap"] * rows / axes_height,
+    )
     return figure
 
 
 def _states_figure(result, outcome, path: Path) -> Path:
-    from hgvmodel.analysis.canvas import save_figure
-
     figure = _canvas((11, 7.5), 2, 2, STATES_MARGINS_IN)
     axes = figure.subplots(2, 2, sharex=True).ravel()
     time, x, u = in_problem_units(outcome.trajectory)
@@ -226,12 +230,11 @@ def _states_figure(result, outcome, path: Path) -> Path:
         f"Apollo reentry, minimum heating (Stoer & Bulirsch §7.3.7): T = "
         f"{outcome.trajectory.final_time:.4f} s, J = {outcome.solve.objective:.8f}"
     )
-    return save_figure(figure, path)
+    figure.savefig(path)
+    return path
 
 
 def _convergence_figure(table: pd.DataFrame, path: Path) -> Path:
-    from hgvmodel.analysis.canvas import TITLE_PLACE, save_figure
-
     solved = table.dropna(subset=["objective_error"])
     figure = _canvas((6.5, 4.5), 1, 1, CONVERGENCE_MARGINS_IN)
     axis = figure.subplots()
@@ -250,8 +253,9 @@ def _convergence_figure(table: pd.DataFrame, path: Path) -> Path:
     axis.set_ylabel("relative error against the necessary conditions")
     axis.grid(alpha=0.3, which="both")
     axis.legend(fontsize=8)
-    axis.set_title("Apollo: mesh convergence", **TITLE_PLACE)
-    return save_figure(figure, path)
+    axis.set_title("Apollo: mesh convergence", y=1.0)  # placed once, not on every draw
+    figure.savefig(path)
+    return path
 
 
 # --- report -----------------------------------------------------------------------------------
