@@ -44,11 +44,11 @@ from hgvmodel.study.outputs import (
     merged_summary,
     recorded_checksum,
     store_analyses,
-    write_products,
     write_steps,
     write_table,
 )
 from hgvmodel.study.parallel import abandon, fork_pool
+from hgvmodel.study.products import write_products
 from hgvmodel.validation import (
     require_bool,
     require_callable,

@@ -161,10 +161,49 @@ def figures(result, folder) -> list[Path]:
     return paths
 
 
-def _states_figure(result, outcome, path: Path) -> Path:
+#: Margins of the figures [in] (:func:`_canvas`): fixed, not matplotlib's constrained layout,
+#: which measures every text and, in ``savefig``, draws a figure twice.
+STATES_MARGINS_IN = {
+    "left": 0.8,
+    "right": 0.15,
+    "bottom": 0.55,
+    "top": 0.45,
+    "wgap": 0.85,
+    "hgap": 0.2,
+}
+CONVERGENCE_MARGINS_IN = {
+    "left": 0.85,
+    "right": 0.2,
+    "bottom": 0.6,
+    "top": 0.4,
+    "wgap": 0,
+    "hgap": 0,
+}
+
+
+def _canvas(size: tuple[float, float], rows: int, columns: int, margins: dict):
+    """A figure of ``size`` [in] at 120 dpi, its ``rows`` x ``columns`` grid placed by
+    ``margins`` [in] from the edges and between the axes (as hgvmodel's ``grid_margins``;
+    this package uses only hgvmodel's plugin contract and public API)."""
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(11, 7.5), layout="constrained")
+    width, height = size
+    axes_width = width - margins["left"] - margins["right"] - (columns - 1) * margins["wgap"]
+    axes_height = height - margins["bottom"] - margins["top"] - (rows - 1) * margins["hgap"]
+    figure = Figure(figsize=size, dpi=120)
+    figure.subplots_adjust(
+        left=margins["left"] / width,
+        right=1.0 - margins["right"] / width,
+        bottom=margins["bottom"] / height,
+        top=1.0 - margins["top"] / height,
+        wspace=margins["wgap"] * columns / axes_width,
+        hspace=margins["hgap"] * rows / axes_height,
+    )
+    return figure
+
+
+def _states_figure(result, outcome, path: Path) -> Path:
+    figure = _canvas((11, 7.5), 2, 2, STATES_MARGINS_IN)
     axes = figure.subplots(2, 2, sharex=True).ravel()
     time, x, u = in_problem_units(outcome.trajectory)
     check = result.verifications.get(outcome.name)
@@ -191,15 +230,13 @@ def _states_figure(result, outcome, path: Path) -> Path:
         f"Apollo reentry, minimum heating (Stoer & Bulirsch §7.3.7): T = "
         f"{outcome.trajectory.final_time:.4f} s, J = {outcome.solve.objective:.8f}"
     )
-    figure.savefig(path, dpi=120)
+    figure.savefig(path)
     return path
 
 
 def _convergence_figure(table: pd.DataFrame, path: Path) -> Path:
-    from matplotlib.figure import Figure
-
     solved = table.dropna(subset=["objective_error"])
-    figure = Figure(figsize=(6.5, 4.5), layout="constrained")
+    figure = _canvas((6.5, 4.5), 1, 1, CONVERGENCE_MARGINS_IN)
     axis = figure.subplots()
     elements = solved["elements"].to_numpy(dtype=float)
     axis.loglog(
@@ -216,8 +253,8 @@ def _convergence_figure(table: pd.DataFrame, path: Path) -> Path:
     axis.set_ylabel("relative error against the necessary conditions")
     axis.grid(alpha=0.3, which="both")
     axis.legend(fontsize=8)
-    axis.set_title("Apollo: mesh convergence")
-    figure.savefig(path, dpi=120)
+    axis.set_title("Apollo: mesh convergence", y=1.0)  # placed once, not on every draw
+    figure.savefig(path)
     return path
 
 
