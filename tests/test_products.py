@@ -131,8 +131,20 @@ def test_any_other_failure_is_raised_and_stops_the_workers(tmp_path):
         warnings.simplefilter("error")  # no skip warning: it is not a missing-data figure
         with pytest.raises(RuntimeError, match="no data for fig1.png"):
             products.write_products(result, tmp_path, figures=True)
-    assert multiprocessing.active_children() == []  # abandoned: no worker outlives the run
+    # abandoned: no worker outlives the run. Asked of the system, not of multiprocessing's
+    # records: the pool's own thread may reap a killed worker first, and its Process object
+    # then never learns the exit code (seen: 4 runs in 20, the pid gone from /proc)
+    assert [p.pid for p in multiprocessing.active_children() if _exists(p.pid)] == []
     assert not (tmp_path / "report.txt").exists()
+
+
+def _exists(pid: int) -> bool:
+    """Whether a process with this pid exists (a zombie counts)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return True
 
 
 def test_draw_figure_plan_returns_the_files_written(tmp_path):
