@@ -195,22 +195,27 @@ def _finish_here(outcomes: list[StepOutcome]) -> dict[str, tuple]:
     re-propagation checks on forked workers while this process builds the trajectory tables
     (with one solved step too: its check and its table, with their imports -- SciPy there,
     pandas here -- take both cores)."""
-    solved = [o for o in outcomes if o.trajectory is not None and o.kind == StepKind.SOLVE]
-    pool = fork_pool(workers=min(2, len(solved))) if solved else None
+    checks = {o.name: arguments for o in outcomes if (arguments := _verification_arguments(o))}
+    pool = fork_pool(workers=min(2, len(checks))) if checks else None
     if pool is None:
         return {o.name: _finish_outcome(o) for o in outcomes}
     try:
-        pending = {
-            o.name: pool.submit(_verify_step, (o.trajectory, phase_vehicles(o), o.planet))
-            for o in solved
-        }
+        pending = {name: pool.submit(_verify_step, arguments) for name, arguments in checks.items()}
         frames = {o.name: _frame(o) for o in outcomes}
-        checks = {name: future.result() for name, future in pending.items()}
+        done = {name: future.result() for name, future in pending.items()}
     except BaseException:  # an interrupt, a failed check: stop the workers now
         abandon(pool)
         raise
     pool.shutdown()
-    return {o.name: (checks.get(o.name), frames[o.name]) for o in outcomes}
+    return {o.name: (done.get(o.name), frames[o.name]) for o in outcomes}
+
+
+def _verification_arguments(outcome: StepOutcome) -> tuple | None:
+    """What the re-propagation check of a solved step with a trajectory needs (picklable:
+    no model), or None for a step that gets no check."""
+    if outcome.trajectory is None or outcome.kind != StepKind.SOLVE:
+        return None
+    return outcome.trajectory, phase_vehicles(outcome), outcome.planet
 
 
 def _verify_step(arguments) -> Verification:
@@ -219,12 +224,9 @@ def _verify_step(arguments) -> Verification:
 
 
 def _finish_outcome(outcome: StepOutcome) -> tuple:
-    """A step's post-processing: ``(verification or None, trajectory table or None)``; the
-    re-propagation check for solved steps only."""
-    frame = _frame(outcome)
-    if frame is None or outcome.kind != StepKind.SOLVE:
-        return None, frame
-    return _verify_step((outcome.trajectory, phase_vehicles(outcome), outcome.planet)), frame
+    """A step's post-processing: ``(verification or None, trajectory table or None)``."""
+    arguments = _verification_arguments(outcome)
+    return (_verify_step(arguments) if arguments else None), _frame(outcome)
 
 
 def _frame(outcome: StepOutcome):

@@ -141,10 +141,10 @@ def _model_task(task: tuple[str, str]):
     )
 
     kind, model = task
+    result = _RESULT
     # without its model: Step 7 has one only where its chain ran in this process (a serial
     # run), and the search's first trial must start alike in a serial and a parallel run
-    last = replace(_RESULT.outcome(f"step7 {model}"), model=None)
-    result = _RESULT
+    last = replace(result.outcome(f"step7 {model}"), model=None)
     if kind != "limits":
         solver = SolverOptions(max_iterations=COLD_START_MAX_ITERATIONS)
         return cold_start_row(last, kind, solver, result.outcomes[0])
