@@ -18,11 +18,20 @@ process (PyNumero creates one for every NLP it loads) looks for eleven Windows C
 (``kernel32``, ``msvcrt``, ...) with :func:`ctypes.util.find_library`, which on Linux runs
 ``ldconfig``, ``gcc`` and ``ld`` for each: 0.1-0.2 s of wall time per process, to learn that
 none exists. Elsewhere than on Windows they are marked unavailable beforehand.
+
+:func:`cyipopt_core` -- ``import cyipopt`` runs ``from .scipy_interface import *``, which
+imports ``scipy.optimize`` and with it ``scipy.linalg``, ``scipy.fft``, ``scipy.special`` and
+``scipy.spatial`` (~0.3-0.6 s here, more than the shuttle's IPOPT solve); hgvmodel drives
+IPOPT through ``cyipopt.Problem`` only. The package is imported with a placeholder standing in
+for its SciPy interface, and the interface's names (``cyipopt.minimize_ipopt``, ...) load the
+real module on first use, so a user's code in the same process sees the whole package.
 """
 
 from __future__ import annotations
 
+import importlib
 import sys
+import types
 from functools import cache
 
 
@@ -80,3 +89,40 @@ def skip_windows_runtime_probe() -> bool:
         return True
     except (ImportError, AttributeError):
         return False
+
+
+_SCIPY_INTERFACE = "cyipopt.scipy_interface"
+
+
+@cache
+def cyipopt_core():
+    """``cyipopt``, its SciPy interface loaded on first use (module docstring). A cyipopt
+    imported before (by a user, a plugin) is returned as it is."""
+    if "cyipopt" in sys.modules:
+        return sys.modules["cyipopt"]
+    placeholder = types.ModuleType(_SCIPY_INTERFACE)
+    sys.modules[_SCIPY_INTERFACE] = placeholder
+    try:
+        import cyipopt
+    finally:
+        if sys.modules.get(_SCIPY_INTERFACE) is placeholder:
+            del sys.modules[_SCIPY_INTERFACE]
+    if getattr(cyipopt, "scipy_interface", None) is placeholder:
+        del cyipopt.scipy_interface
+    if "minimize_ipopt" not in vars(cyipopt):  # as ``from .scipy_interface import *``, later
+        cyipopt.__getattr__ = _scipy_interface_attribute
+    return cyipopt
+
+
+def _scipy_interface_attribute(name: str):
+    """``cyipopt.<name>`` for a name the package lacks: its SciPy interface's public names
+    become the package's (as its ``import *`` would have made them), then the lookup runs
+    again."""
+    package = sys.modules["cyipopt"]
+    if name.startswith("__"):
+        raise AttributeError(f"module 'cyipopt' has no attribute {name!r}")
+    del package.__getattr__  # once: the interface's names are then the package's own
+    interface = importlib.import_module(_SCIPY_INTERFACE)
+    for public in (n for n in vars(interface) if not n.startswith("_")):
+        setattr(package, public, getattr(interface, public))
+    return getattr(package, name)

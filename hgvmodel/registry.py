@@ -182,7 +182,7 @@ def entry_point_distributions() -> dict[str, list[str]]:
         for entry_point in entry_points(group=group.group):
             if entry_point.dist is not None:
                 top_level = entry_point.value.partition(":")[0].strip().split(".")[0]
-                found.setdefault(top_level, set()).add(entry_point.dist.name)
+                found.setdefault(top_level, set()).add(_distribution_name(entry_point.dist))
     return {top_level: sorted(names) for top_level, names in found.items()}
 
 

@@ -54,7 +54,8 @@ from hgvmodel.solver import solve
 from hgvmodel.transcription import build_model, trajectory_from_model
 result = solve(build_model(shuttle.problem("unconstrained", 10)), shuttle.study().solver)
 print(result.status.value, result.iterations)
-print(*[name for name in ("pyomo.environ", "pandas", "matplotlib", "scipy.integrate")
+print(*[name for name in ("pyomo.environ", "pandas", "matplotlib", "scipy.integrate",
+                          "scipy.optimize")
         if name in sys.modules] or ["none"])
 import pyomo.environ as pyo  # a user's import afterwards changes nothing
 from pyomo.opt import WriterFactory
@@ -92,3 +93,32 @@ def test_pyomo_environment_variables_still_reach_the_process():
     with CtypesEnviron(HGV_TEST_VARIABLE="set"):
         assert os.environ["HGV_TEST_VARIABLE"] == "set"
     assert os.environ.get("HGV_TEST_VARIABLE") == before
+
+
+CYIPOPT_SCIPY_INTERFACE = """
+import sys
+import numpy as np
+from hgvmodel.solver.stack import check_stack
+check_stack()  # imports cyipopt as every solve does
+import cyipopt
+print("optimize" if "scipy.optimize" in sys.modules else "no-optimize")
+from cyipopt import minimize_ipopt  # the interface's names load on first use
+result = minimize_ipopt(lambda x: float(((x - 2.0) ** 2).sum()), np.zeros(2),
+                        jac=lambda x: 2.0 * (x - 2.0), options={"print_level": 0, "sb": "yes"})
+print("optimize" if "scipy.optimize" in sys.modules else "no-optimize")
+print(round(float(result.x[0]), 6), cyipopt.IpoptProblemWrapper.__module__)
+import cyipopt.scipy_interface as interface
+print(interface.minimize_ipopt is cyipopt.minimize_ipopt)
+"""
+
+
+def test_cyipopt_is_imported_without_scipy_optimize_and_stays_whole():
+    """hgvmodel imports cyipopt without its SciPy interface (scipy.optimize), and a user's
+    ``cyipopt.minimize_ipopt`` in the same process still finds and solves with it."""
+    assert _run(CYIPOPT_SCIPY_INTERFACE) == [
+        "no-optimize",
+        "optimize",
+        "2.0",
+        "cyipopt.scipy_interface",
+        "True",
+    ]

@@ -55,3 +55,40 @@ def test_a_process_pinned_to_one_cpu_forks_no_workers():
         [sys.executable, "-c", script], capture_output=True, text=True, check=True
     ).stdout.split()
     assert output == ["1", "False", "None"]
+
+
+_PRELOADED: list[int] = []
+
+
+def _preload_into(folder: str):
+    def preload():
+        _PRELOADED.append(os.getpid())
+        with open(os.path.join(folder, f"{os.getpid()}.started"), "w"):
+            pass
+
+    return preload
+
+
+def _preloaded_pid(_):
+    return list(_PRELOADED)
+
+
+def test_a_preloaded_pool_starts_its_workers_at_once_and_preloads_each(tmp_path):
+    """``preload`` runs in every worker before its first task, and the workers start when the
+    pool is made (not at the first task), so the preload overlaps the caller's own work."""
+    import time
+
+    pool = parallel.fork_pool(workers=2, preload=_preload_into(str(tmp_path)))
+    if pool is None:
+        pytest.skip("this machine cannot fork two workers")
+    try:
+        deadline = time.monotonic() + 30
+        while len(list(tmp_path.glob("*.started"))) < 2 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        started = {int(path.stem) for path in tmp_path.glob("*.started")}
+        assert len(started) == 2 and os.getpid() not in started  # before any task of ours
+        seen = [pool.submit(_preloaded_pid, i).result() for i in range(6)]
+    finally:
+        pool.shutdown()
+    assert all(len(pids) == 1 and pids[0] in started for pids in seen)
+    assert _PRELOADED == []  # the caller's process preloaded nothing

@@ -117,12 +117,33 @@ def control_polynomials(trajectory: Trajectory, name: str) -> list[tuple[float, 
 
 
 def _polynomial(start, end, nodes, values) -> tuple[float, tuple[float, ...]]:
-    # fitted in local, normalized time: well conditioned for any element position and width
+    # in local, normalized time: well conditioned for any element position and width
     if len(nodes) == 1:
         return start, (float(values[0]),)
     scale = end - start
-    coefficients = np.polyfit((nodes - start) / scale, values, len(nodes) - 1)
+    coefficients = interpolating_polynomial((nodes - start) / scale, values)
     return start, tuple((coefficients / scale ** np.arange(len(nodes) - 1, -1, -1)).tolist())
+
+
+def interpolating_polynomial(nodes, values) -> np.ndarray:
+    """Coefficients (highest power first) of the polynomial of degree ``len(nodes) - 1``
+    through ``(nodes, values)``: Newton's divided differences, expanded into powers.
+
+    Plain floating-point arithmetic, no LAPACK: ``np.polyfit`` solves by an SVD whose BLAS
+    norms (OpenBLAS' x87 ``nrm2`` kernel) round by the process's x87 precision, which AMPL's
+    library sets to 53 bits when it reads an NL file -- the same check then differed in its
+    10th digit between a process that had solved a step and one that had not (a resumed run,
+    a worker forked before the solve)."""
+    nodes = np.asarray(nodes, dtype=float)
+    differences = np.array(values, dtype=float)
+    for order in range(1, len(nodes)):
+        differences[order:] = (differences[order:] - differences[order - 1 : -1]) / (
+            nodes[order:] - nodes[:-order]
+        )
+    coefficients = differences[-1:]
+    for node, difference in zip(nodes[-2::-1], differences[-2::-1], strict=True):
+        coefficients = np.append(coefficients, difference) - node * np.append(0.0, coefficients)
+    return coefficients
 
 
 def _coefficient_rows(pieces: list) -> np.ndarray:
@@ -177,6 +198,12 @@ def verify(
         propagation = _Repropagation(trajectory, vehicle, planet, rtol, atol_scale)
         check = propagation.run(points_between_nodes)
     return replace(check, tolerance=float(tolerance))
+
+
+def load_integrators() -> None:
+    """Import what :func:`verify` loads on its first call (SciPy's integrators, which import
+    ``scipy.optimize``: ~0.3 s), e.g. in a worker that will verify, while others solve."""
+    import scipy.integrate  # noqa: F401
 
 
 def _verify_phases(trajectory, vehicle, planet, rtol, atol_scale, points) -> Verification:

@@ -14,7 +14,7 @@ from functools import cache
 
 import numpy as np
 
-from hgvmodel.lean_imports import pyomo_core
+from hgvmodel.lean_imports import cyipopt_core, pyomo_core
 from hgvmodel.solver.options import SolverOptions
 from hgvmodel.solver.result import IPOPT_STATUS, Multipliers, SolveResult, SolveStatus
 from hgvmodel.solver.stack import require_stack
@@ -90,7 +90,7 @@ def _numerical_errors() -> tuple[type[BaseException], ...]:
     """What an NLP evaluation may raise out of IPOPT: PyNumero's and cyipopt's evaluation
     errors (IPOPT usually handles these itself by shortening the step) and floating-point
     faults. A solve that ends with one of these is an ``evaluation_error``."""
-    import cyipopt
+    cyipopt = cyipopt_core()
     from pyomo.contrib.pynumero.exceptions import PyNumeroEvaluationError
 
     errors: tuple[type[BaseException], ...] = (PyNumeroEvaluationError, ArithmeticError)

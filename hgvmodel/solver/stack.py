@@ -21,6 +21,7 @@ from functools import cache
 from pathlib import Path
 
 from hgvmodel.errors import SolverStackError
+from hgvmodel.lean_imports import cyipopt_core
 
 ASL_LIBRARY_CANDIDATES = (
     "/usr/lib/x86_64-linux-gnu/libamplsolver.so",
@@ -92,7 +93,7 @@ def check_stack() -> StackReport:
     # OpenBLAS loads; an explicit user setting wins.
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     try:
-        import cyipopt
+        cyipopt = cyipopt_core()
 
         cyipopt_version = getattr(cyipopt, "__version__", "?")
         ipopt_version = ".".join(str(part) for part in getattr(cyipopt, "IPOPT_VERSION", ())) or "?"

@@ -62,6 +62,12 @@ def plan(steps: list[Step], previous: str | None = None) -> tuple[list[Step], li
     return (trunk, chains) if len(chains) > 1 else (steps, [])
 
 
+def runs_chains(steps: list[Step], previous: str | None = None) -> bool:
+    """Whether :func:`run_steps` runs ``steps``' chains on forked workers (else all of the
+    steps run in this process)."""
+    return bool(plan(steps, previous)[1]) and can_fork()
+
+
 def run_steps(
     manager: ContinuationManager,
     steps: list[Step],
@@ -73,9 +79,9 @@ def run_steps(
     (empty when they ran here: the caller finishes them itself)."""
     global _FORKED
     previous = manager.outcomes[-1].name if manager.outcomes else None
-    trunk, chains = plan(steps, previous)
-    if not chains or not can_fork():
+    if not runs_chains(steps, previous):
         return manager.run(steps), {}
+    trunk, chains = plan(steps, previous)
     before = len(manager.outcomes)
     manager.run(trunk)
     trunk_outcomes = manager.outcomes[before:]

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 
 from hgvmodel.interrupts import in_child
@@ -35,14 +36,32 @@ def can_fork() -> bool:
     return usable_cpus() >= 2 and "fork" in multiprocessing.get_all_start_methods()
 
 
-def fork_pool(workers: int = 2) -> ProcessPoolExecutor | None:
-    """A pool of up to ``workers`` forked processes (at most the usable CPUs), or None."""
+def fork_pool(
+    workers: int = 2, preload: Callable[[], object] | None = None
+) -> ProcessPoolExecutor | None:
+    """A pool of up to ``workers`` forked processes (at most the usable CPUs), or None.
+
+    ``preload`` (e.g. the imports of the tasks to come) runs in each worker as it starts, and
+    the workers start at once, not at the first task: it then runs beside the caller's own
+    work instead of after it."""
     count = min(workers, usable_cpus())
     if count < 1 or not can_fork():
         return None
-    return ProcessPoolExecutor(
-        max_workers=count, mp_context=multiprocessing.get_context("fork"), initializer=in_child
+    pool = ProcessPoolExecutor(
+        max_workers=count,
+        mp_context=multiprocessing.get_context("fork"),
+        initializer=_start_worker,
+        initargs=(preload,),
     )
+    if preload is not None:
+        pool.submit(int)  # a forked pool starts all of its workers with its first task
+    return pool
+
+
+def _start_worker(preload: Callable[[], object] | None) -> None:
+    in_child()
+    if preload is not None:
+        preload()
 
 
 def abandon(pool: ProcessPoolExecutor) -> None:

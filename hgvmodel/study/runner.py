@@ -24,8 +24,8 @@ from typing import TYPE_CHECKING
 
 from hgvmodel import __version__
 from hgvmodel.analysis.results import phase_vehicles, summary_row, trajectory_frame
-from hgvmodel.analysis.verification import Verification, verify
-from hgvmodel.continuation import ContinuationManager, Step, StepKind, StepOutcome
+from hgvmodel.analysis.verification import Verification, load_integrators, verify
+from hgvmodel.continuation import ContinuationManager, Solve, Step, StepKind, StepOutcome
 from hgvmodel.continuation.store import StepStore
 from hgvmodel.errors import (
     FingerprintError,
@@ -35,7 +35,7 @@ from hgvmodel.errors import (
 from hgvmodel.fingerprint import fingerprint, registered_plugins
 from hgvmodel.solver import SolverOptions
 from hgvmodel.storage import atomic_write_json, checksum
-from hgvmodel.study.branches import run_steps
+from hgvmodel.study.branches import run_steps, runs_chains
 from hgvmodel.study.definition import Study, StudyResult, select_steps
 from hgvmodel.study.lock import FolderLock
 from hgvmodel.study.outputs import (
@@ -110,10 +110,18 @@ def _run(
     positions = {step.name: position for position, step in enumerate(study.steps)}
     store = StepStore(out / "steps", fresh=fresh, positions=positions) if out else None
     manager = ContinuationManager(solver=solver, progress=progress, store=store)
-    # independent chains on both cores, each step post-processed where it ran
-    outcomes, finished = run_steps(manager, list(selected), finish=_finish_outcome)
-    solved = time.perf_counter()
-    result = _post_process(study, outcomes, finished)
+    pool = _verification_pool(list(selected))
+    try:
+        # independent chains on both cores, each step post-processed where it ran
+        outcomes, finished = run_steps(manager, list(selected), finish=_finish_outcome)
+        solved = time.perf_counter()
+        result = _post_process(study, outcomes, finished, pool)
+    except BaseException:  # an interrupt, a failed step or check: stop the workers now
+        if pool is not None:
+            abandon(pool)
+        raise
+    if pool is not None:
+        pool.shutdown()
     result.timings.update(solve_s=solved - started, post_processing_s=time.perf_counter() - solved)
     _report_unverified(result, progress)
     checksums: dict[str, str] = {}
@@ -168,12 +176,25 @@ def _with_solve_cap(
     return replace(study.solver, max_wall_time_s=cap), capped
 
 
+def _verification_pool(steps: list[Step]):
+    """Forked workers for the re-propagation checks of the solve steps that run in this
+    process (:func:`_finish_here`), started before the steps so that they load SciPy's
+    integrators while the steps solve; None when the steps' chains run on workers (they check
+    their steps there), nothing is solved, or the machine cannot fork."""
+    solves = sum(1 for step in steps if isinstance(step, Solve))
+    if solves == 0 or runs_chains(steps):
+        return None
+    return fork_pool(workers=min(2, solves), preload=load_integrators)
+
+
 def _post_process(
-    study: Study, outcomes: list[StepOutcome], finished: dict[str, tuple]
+    study: Study, outcomes: list[StepOutcome], finished: dict[str, tuple], pool
 ) -> StudyResult:
     """Verify every solved step and tabulate every step: ``finished`` holds what the chains'
-    workers did already (:func:`_finish_outcome` by name), the rest is done here."""
-    finished = {**finished, **_finish_here([o for o in outcomes if o.name not in finished])}
+    workers did already (:func:`_finish_outcome` by name), the rest is done here, its checks
+    on ``pool`` (if not None)."""
+    left = [o for o in outcomes if o.name not in finished]
+    finished = {**finished, **_finish_here(left, pool)}
     import pandas as pd
 
     verifications, frames, rows = {}, {}, []
@@ -190,23 +211,17 @@ def _post_process(
     return StudyResult(study, outcomes, frames, verifications, pd.DataFrame(rows), {})
 
 
-def _finish_here(outcomes: list[StepOutcome]) -> dict[str, tuple]:
+def _finish_here(outcomes: list[StepOutcome], pool) -> dict[str, tuple]:
     """``{name: (verification, frame)}`` of steps that ran in this process: the
-    re-propagation checks on forked workers while this process builds the trajectory tables
-    (with one solved step too: its check and its table, with their imports -- SciPy there,
-    pandas here -- take both cores)."""
+    re-propagation checks on ``pool``'s workers while this process builds the trajectory
+    tables (with one solved step too: its check and its table, with their imports -- SciPy
+    there, pandas here -- take both cores); all here without a pool."""
     checks = {o.name: arguments for o in outcomes if (arguments := _verification_arguments(o))}
-    pool = fork_pool(workers=min(2, len(checks))) if checks else None
-    if pool is None:
+    if pool is None or not checks:
         return {o.name: _finish_outcome(o) for o in outcomes}
-    try:
-        pending = {name: pool.submit(_verify_step, arguments) for name, arguments in checks.items()}
-        frames = {o.name: _frame(o) for o in outcomes}
-        done = {name: future.result() for name, future in pending.items()}
-    except BaseException:  # an interrupt, a failed check: stop the workers now
-        abandon(pool)
-        raise
-    pool.shutdown()
+    pending = {name: pool.submit(_verify_step, arguments) for name, arguments in checks.items()}
+    frames = {o.name: _frame(o) for o in outcomes}
+    done = {name: future.result() for name, future in pending.items()}
     return {o.name: (done.get(o.name), frames[o.name]) for o in outcomes}
 
 
