@@ -1,5 +1,5 @@
 import sys
 
-from hgvmodel.cli import main
+from hgvmodel.cli import command
 
-sys.exit(main())
+sys.exit(command())

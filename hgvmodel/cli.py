@@ -25,6 +25,7 @@ in flight is stored (a second one: at once), says how to resume and exits with c
 from __future__ import annotations
 
 import argparse
+import gc
 import shlex
 import sys
 import warnings
@@ -290,6 +291,17 @@ def parser() -> argparse.ArgumentParser:
     _accept_unverified(sweep)
     sweep.set_defaults(run=_sweep)
     return main
+
+
+def command() -> int:
+    """The ``hgv`` console script and ``python -m hgvmodel``: :func:`main` on ``sys.argv``,
+    then the process ends without Python's final garbage collection walking what is left
+    (``gc.freeze``): a solved Pyomo model is some 10^5-10^6 objects, and that walk took
+    0.3-0.4 s of a 2 s ``hgv study shuttle``. Exit handlers still run and memory is still
+    released; the collector has nothing to find that the end of the process does not free."""
+    code = main()
+    gc.freeze()
+    return code
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,7 +1,8 @@
 """Entry-point plugin registry: the groups ``hgvmodel.atmospheres``, ``hgvmodel.aerodynamics``,
 ``hgvmodel.heating``, ``hgvmodel.objectives`` and ``hgvmodel.studies``.
 
-Plugins are discovered with :func:`importlib.metadata.entry_points` once and cached. A plugin
+Plugins are discovered with one :func:`importlib.metadata.entry_points` scan (every group
+at once: each scan reads every installed distribution's entry points) and cached. A plugin
 that fails to import is reported with a warning naming it, its entry point and its
 distribution, and the rest keep working. A name registered twice is an error when it is used;
 an unknown name is an error that lists the available names.
@@ -51,7 +52,7 @@ class PluginGroup:
         if self._plugins is not None:
             return self._plugins
         plugins: dict[str, PluginInfo] = {}
-        for entry_point in entry_points(group=self.group):
+        for entry_point in _discovered(self.group):
             distribution = _distribution_name(entry_point.dist)
             info = PluginInfo(entry_point.name, self.group, entry_point.value, distribution)
             try:
@@ -125,6 +126,7 @@ class PluginGroup:
         self._plugins = None
         self._duplicates = {}
         entry_point_distributions.cache_clear()
+        _all_entry_points.cache_clear()
 
     # -- lookup ------------------------------------------------------------------------
     def names(self) -> list[str]:
@@ -174,12 +176,23 @@ class PluginGroup:
 
 
 @cache
+def _all_entry_points():
+    """Every installed entry point (one scan of the installed distributions)."""
+    return entry_points()
+
+
+def _discovered(group: str):
+    """The entry points of ``group`` (from the one scan, :func:`_all_entry_points`)."""
+    return _all_entry_points().select(group=group)
+
+
+@cache
 def entry_point_distributions() -> dict[str, list[str]]:
     """Top-level import package -> the distributions whose ``hgvmodel.*`` entry points name
     a module in it (how a plugin's code is traced to its distribution and version)."""
     found: dict[str, set[str]] = {}
     for group in GROUPS:
-        for entry_point in entry_points(group=group.group):
+        for entry_point in _discovered(group.group):
             if entry_point.dist is not None:
                 top_level = entry_point.value.partition(":")[0].strip().split(".")[0]
                 found.setdefault(top_level, set()).add(_distribution_name(entry_point.dist))

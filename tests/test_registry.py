@@ -89,7 +89,7 @@ def test_loading_is_cached(monkeypatch):
     real_entry_points = registry.entry_points
 
     def counting_entry_points(**selection):
-        calls.append(selection.get("group"))
+        calls.append(selection)
         return real_entry_points(**selection)
 
     monkeypatch.setattr(registry, "entry_points", counting_entry_points)
@@ -99,10 +99,15 @@ def test_loading_is_cached(monkeypatch):
     assert group.names() == first
     group.get("chapman")
     group.infos()
-    assert calls == ["hgvmodel.heating"]
+    registry.aerodynamics.clear_cache()  # forgets the scan too
+    calls.clear()
+    registry.aerodynamics.names()
+    registry.objectives.names()
+    registry.entry_point_distributions()
+    assert calls == [{}]  # one scan of the installed distributions for every group
     group.clear_cache()
     assert group.names() == first
-    assert calls == ["hgvmodel.heating"] * 2
+    assert calls == [{}, {}]
 
 
 @pytest.mark.parametrize("group_name", sorted(BUILTIN_NAMES))
