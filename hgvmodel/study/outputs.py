@@ -17,6 +17,7 @@ import json
 import platform
 import sys
 import warnings
+from functools import cache
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -114,6 +115,7 @@ def load_analyses(out: Path, key: str) -> dict[str, pd.DataFrame] | None:
     return tables
 
 
+@cache  # read from the installed metadata once per process (~10 ms; a manifest is written twice)
 def _versions() -> dict[str, str]:
     versions = {"python": sys.version.split()[0], "platform": platform.platform()}
     for package in (
@@ -169,7 +171,7 @@ def manifest(
             }
             for outcome in result.outcomes
         ],
-        "versions": _versions(),
+        "versions": dict(_versions()),
         "timings_s": result.timings,
         "succeeded": result.succeeded,
         "verify_tolerance": VERIFY_TOLERANCE,
