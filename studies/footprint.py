@@ -245,7 +245,7 @@ def figures(result, folder) -> list:
     """The footprints on one map; the projected range against the direction."""
     from pathlib import Path
 
-    from hgvmodel.analysis.plotting import figure_axes
+    from hgvmodel.analysis.canvas import figure_axes
 
     table = result.tables.get("footprint")
     if table is None:

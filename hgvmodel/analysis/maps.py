@@ -9,7 +9,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hgvmodel.analysis.plotting import axis_label, figure_axes, nonempty_frames
+from hgvmodel.analysis.canvas import figure_axes
+from hgvmodel.analysis.plotting import axis_label, nonempty_frames
 
 if TYPE_CHECKING:
     import pandas as pd

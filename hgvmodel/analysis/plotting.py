@@ -24,15 +24,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from hgvmodel.analysis.canvas import (  # noqa: F401 (figure_axes, save_figure: used by studies)
-    AXES_MARGINS,
-    DPI,
-    FIGSIZE_IN,
-    TITLE_PLACE,
-    figure_axes,
-    grid_margins,
-    save_figure,
-)
+from hgvmodel.analysis.canvas import DPI, TITLE_PLACE, figure_axes, grid_margins, save_figure
 
 if TYPE_CHECKING:
     import pandas as pd

@@ -27,6 +27,7 @@ def compare_cold_starts(
     solver: SolverOptions | None = None,
 ) -> pd.DataFrame:
     """Rows: the continuation path to ``target`` and cold starts of ``target.problem``.
+
     ``path`` is the chain of solve steps that led to ``target`` (its iterations and times are
     summed); ``step0`` supplies the propagated guess.
     """

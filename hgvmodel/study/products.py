@@ -23,7 +23,6 @@ the whole resumed process 0.75x. ``benchmarks/figures.py`` measures it.
 
 from __future__ import annotations
 
-import os
 import time
 import warnings
 from collections.abc import Callable
@@ -33,7 +32,7 @@ from pathlib import Path
 
 from hgvmodel.continuation.store import folder_name
 from hgvmodel.study.definition import FigurePlan, StudyResult, TwoPartReport
-from hgvmodel.study.parallel import abandon, fork_pool
+from hgvmodel.study.parallel import abandon, fork_pool, usable_cpus
 
 #: Kinds of task: what its result is.
 FIGURES, PLAN, DRAFT = "figures", "plan", "draft"
@@ -111,7 +110,7 @@ def run_tasks(
     one pool of forked workers (one per CPU) when there is more than one task. The first
     exception (or interrupt) stops the workers and is raised."""
     global _TASKS
-    pool = fork_pool(workers=os.cpu_count() or 1) if len(tasks) > 1 else None
+    pool = fork_pool(workers=usable_cpus()) if len(tasks) > 1 else None
     if pool is None:
         return [_run_task(task) for task in tasks]
     _TASKS = tasks  # before the first submit: the workers are forked then

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import copy
 import enum
+from functools import cache
 
 from hgvmodel.lean_imports import pyomo_core
 
@@ -202,26 +203,20 @@ def _no_state(source, target) -> bool:
     return True
 
 
-_COPIERS: dict = {}
-
-
+@cache
 def _copiers() -> dict:
     """What copies each kind of component's state (kinds not listed are refused)."""
-    if not _COPIERS:
-        import pyomo.dae as dae
+    import pyomo.dae as dae
 
-        pyo = pyomo_core()
-        _COPIERS.update(
-            {
-                pyo.Var: _copy_variables,
-                pyo.Param: _copy_parameters,
-                pyo.Constraint: _copy_active,
-                pyo.Block: _copy_active,
-                pyo.Objective: _copy_objectives,
-                pyo.Expression: _no_state,
-                pyo.Set: _no_state,
-                pyo.RangeSet: _no_state,
-                dae.ContinuousSet: _no_state,
-            }
-        )
-    return _COPIERS
+    pyo = pyomo_core()
+    return {
+        pyo.Var: _copy_variables,
+        pyo.Param: _copy_parameters,
+        pyo.Constraint: _copy_active,
+        pyo.Block: _copy_active,
+        pyo.Objective: _copy_objectives,
+        pyo.Expression: _no_state,
+        pyo.Set: _no_state,
+        pyo.RangeSet: _no_state,
+        dae.ContinuousSet: _no_state,
+    }
