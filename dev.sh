@@ -92,6 +92,11 @@ m.distribution(tomllib.load(open(sys.argv[1], 'rb'))['project']['name'])" \
         fresh=1
     fi
 
+    # The project's own modules are installed in place (editable), so pip compiled none of them:
+    # bytecode for them, else every process compiles them again where PYTHONDONTWRITEBYTECODE is
+    # set (~25 ms of a 1.4 s `hgv study shuttle` here). Up-to-date files are skipped (~0.06 s).
+    "$PY" -m compileall -q hgvmodel plugins studies >/dev/null
+
     # The full stack report solves a tiny NLP; only worth it when something was just installed.
     # The stamp is written only once the stack checks out, so a broken install is retried.
     if [ "$fresh" = 1 ]; then

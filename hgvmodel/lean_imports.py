@@ -6,7 +6,13 @@ and ``scipy.integrate`` (``pyomo.common.dependencies._finalize_scipy``); ``scipy
 costs ~0.3 s of every process here. This replaces that hook's callback by one that imports
 only ``scipy.sparse`` (what PyNumero needs); the other modules still load on first use (SciPy
 loads its submodules lazily). It touches Pyomo internals, so any surprise leaves Pyomo's
-behaviour as it is.
+behaviour as it is. The same hook first imports SciPy's array-API namespace for NumPy
+(``scipy._lib.array_api_compat.numpy``, imported by every SciPy subpackage), which copies every
+public name of ``numpy`` -- and so imports the submodules NumPy loads lazily on first access:
+``numpy.f2py``, ``numpy.testing``, ``numpy.ma``, ``numpy.polynomial``, ``numpy.char``, ... (~0.09
+s of ``import scipy.sparse``'s 0.16 s here). During that one import NumPy lists only the
+submodules already imported; SciPy uses the namespace's submodules only for CuPy and PyTorch
+(``xp.testing``), and NumPy's own lazy loading is untouched.
 
 :func:`pyomo_core` -- hgvmodel models with ``pyomo.core`` and needs two of Pyomo's plugins
 (Pyomo.DAE's collocation transformation, the NL writer PyNumero writes with);
@@ -37,7 +43,35 @@ from functools import cache
 
 def _only_sparse(module, available) -> None:
     if available:
+        _import_scipy_array_api()
         import scipy.sparse  # noqa: F401
+
+
+_ARRAY_API = "scipy._lib.array_api_compat.numpy"
+
+
+def _import_scipy_array_api() -> bool:
+    """SciPy's array-API namespace for NumPy, cloned without the NumPy submodules this
+    process has not imported yet; True if this call imported it (module docstring)."""
+    import numpy
+
+    lazy = set(getattr(numpy, "__numpy_submodules__", ()))
+    if not lazy or _ARRAY_API in sys.modules or not isinstance(numpy.__all__, list):
+        return False
+
+    def loaded(name: str) -> bool:
+        return name not in lazy or f"numpy.{name}" in sys.modules
+
+    full_dir, full_all = numpy.__dir__, numpy.__all__
+    numpy.__dir__ = lambda: [name for name in full_dir() if loaded(name)]
+    numpy.__all__ = [name for name in full_all if loaded(name)]
+    try:
+        importlib.import_module(_ARRAY_API)
+    except ImportError:  # another SciPy layout: SciPy imports it as it would have
+        return False
+    finally:
+        numpy.__dir__, numpy.__all__ = full_dir, full_all
+    return True
 
 
 def skip_pyomo_scipy_extras() -> bool:

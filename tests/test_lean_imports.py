@@ -122,3 +122,39 @@ def test_cyipopt_is_imported_without_scipy_optimize_and_stays_whole():
         "cyipopt.scipy_interface",
         "True",
     ]
+
+
+SCIPY_ARRAY_API = """
+import sys
+import numpy as np
+import hgvmodel
+import hgvmodel.analysis.propagation  # the re-propagation's SciPy, as the checks load it
+from scipy.integrate import solve_ivp
+import scipy.sparse
+lazy = ("numpy.f2py", "numpy.ma", "numpy.polynomial", "numpy.char", "numpy.rec")
+print(*[name for name in lazy if name in sys.modules] or ["none"])
+solution = solve_ivp(lambda t, y: -y, (0.0, 1.0), [1.0], method="DOP853", rtol=1e-10, atol=1e-12)
+print(round(float(solution.y[0, -1]), 9), round(float(np.exp(-1.0)), 9))
+matrix = scipy.sparse.csr_matrix(np.array([[2.0, 0.0], [0.0, 3.0]]))
+print(matrix @ np.ones(2))
+from scipy._lib import array_api_compat
+print(array_api_compat.array_namespace(np.ones(2)).asarray([1.0]).sum())
+print(np.ma.masked_less(np.arange(3.0), 1.0).sum(), "ma" in dir(np), "f2py" in np.__all__)
+"""
+
+
+def test_scipy_is_imported_without_numpys_lazy_submodules_and_still_works():
+    """SciPy's array-API namespace is cloned without importing numpy.f2py, numpy.ma,
+    numpy.polynomial, ...; SciPy still integrates and multiplies, and NumPy still loads
+    those submodules on first use and lists them."""
+    assert _run(SCIPY_ARRAY_API) == [
+        "none",
+        "0.367879441",
+        "0.367879441",
+        "[2.",
+        "3.]",
+        "1.0",
+        "3.0",
+        "True",
+        "True",
+    ]
