@@ -92,3 +92,53 @@ def test_a_preloaded_pool_starts_its_workers_at_once_and_preloads_each(tmp_path)
         pool.shutdown()
     assert all(len(pids) == 1 and pids[0] in started for pids in seen)
     assert _PRELOADED == []  # the caller's process preloaded nothing
+
+
+def _sleep_then_mark(arguments):
+    import time
+
+    folder, index, seconds = arguments
+    time.sleep(seconds)
+    with open(os.path.join(folder, f"{index}.done"), "w"):
+        pass
+    return index
+
+
+def test_the_waiting_work_runs_here_once_a_worker_is_free(tmp_path):
+    """Inside ``while_waiting``, the pool's caller does the work while the last task runs
+    (not before a worker is free, not after the tasks), once; outside the block it does not."""
+    if parallel.fork_pool() is None:
+        pytest.skip("this machine cannot fork two workers")
+    folder = str(tmp_path)
+    items = [(folder, 0, 0.0), (folder, 1, 0.3), (folder, 2, 1.5), (folder, 3, 0.0)]
+    calls = []
+
+    def work():
+        calls.append((os.getpid(), sorted(path.stem for path in tmp_path.glob("*.done"))))
+
+    with parallel.while_waiting(work):
+        assert parallel.map_in_pool(_sleep_then_mark, items) == [0, 1, 2, 3]
+        parallel.map_in_pool(_sleep_then_mark, [(folder, 4, 0.0), (folder, 5, 0.0)])
+    assert len(calls) == 1
+    pid, done = calls[0]
+    assert pid == os.getpid()
+    assert "2" not in done and {"0", "1", "3"} <= set(done)  # the long task still running
+    parallel.map_in_pool(_sleep_then_mark, items)
+    assert len(calls) == 1  # dropped with the block
+
+
+def test_failing_or_unrun_waiting_work_changes_nothing(tmp_path, monkeypatch):
+    """Work that raises is dropped (the pool's results are returned); work no pool ran is
+    dropped when the block ends; without a pool nothing runs it."""
+
+    def broken():
+        raise ImportError("no such module")
+
+    items = [(str(tmp_path), index, 0.0) for index in range(3)]
+    with parallel.while_waiting(broken):
+        assert parallel.map_in_pool(_sleep_then_mark, items) == [0, 1, 2]
+    calls = []
+    monkeypatch.setattr(parallel, "usable_cpus", lambda: 1)
+    with parallel.while_waiting(lambda: calls.append(1)):
+        assert parallel.map_in_pool(_sleep_then_mark, items) == [0, 1, 2]
+    assert calls == [] and parallel._WAITING_WORK == []

@@ -48,15 +48,21 @@ def write_table(path: Path, frame: pd.DataFrame) -> str:
     return checksum(data)
 
 
-def write_steps(result: StudyResult, store: StepStore) -> dict[str, str]:
+def write_steps(
+    result: StudyResult, store: StepStore, encoded: dict[str, bytes] | None = None
+) -> dict[str, str]:
     """Every step's trajectory table, beside its stored solution; ``{path relative to the
-    store's parent: SHA-256}``."""
+    store's parent: SHA-256}``. ``encoded``: tables already encoded as CSV (:func:`csv_bytes`
+    of the frame, by name), written as they are."""
     written = {}
     for outcome in result.outcomes:
         if outcome.name in result.frames:
             path = store.step_folder(outcome.index, outcome.name) / "trajectory.csv"
-            digest = write_table(path, result.frames[outcome.name])
-            written[path.relative_to(store.folder.parent).as_posix()] = digest
+            data = (encoded or {}).get(outcome.name)
+            if data is None:
+                data = csv_bytes(result.frames[outcome.name])
+            atomic_write_bytes(path, data)
+            written[path.relative_to(store.folder.parent).as_posix()] = checksum(data)
     return written
 
 

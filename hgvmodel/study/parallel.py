@@ -5,6 +5,10 @@ Forking copies the loaded modules, so workers start in milliseconds and need not
 re-imported; where ``fork`` does not exist (Windows, macOS' default) or there is one CPU,
 :func:`fork_pool` returns ``None`` and callers run the work in-process.
 
+While a pool's last tasks run and a worker has nothing left to do, the process that waits for
+them does the work it was given for such moments (:func:`while_waiting`: e.g. importing what
+it needs next), on the core that would otherwise idle.
+
 The workers ignore SIGINT and take SIGTERM's default (:func:`hgvmodel.interrupts.in_child`):
 a Ctrl-C reaches the whole process group, and the parent decides. When the parent's work
 with a pool ends in an exception -- an interrupt, a failed task -- it stops the workers at
@@ -15,10 +19,14 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from contextlib import contextmanager, suppress
 
 from hgvmodel.interrupts import in_child
+
+#: The work this process may do while it waits for a pool (:func:`while_waiting`).
+_WAITING_WORK: list[Callable[[], object]] = []
 
 
 def usable_cpus() -> int:
@@ -76,17 +84,55 @@ def abandon(pool: ProcessPoolExecutor) -> None:
         process.join(timeout=10)
 
 
+@contextmanager
+def while_waiting(*work: Callable[[], object]) -> Iterator[None]:
+    """Inside the block, the first :func:`map_in_pool` that has fewer unfinished tasks than
+    workers (a core with nothing to do) runs each of ``work`` once in this process, in order,
+    while its last tasks run. Work is for later, never needed by the block (e.g. importing
+    what comes after it), so what no pool ran is dropped when the block ends, and work that
+    fails is dropped too: the code that needs it meets the same failure where it belongs."""
+    _WAITING_WORK.extend(work)
+    try:
+        yield
+    finally:
+        for item in work:
+            if item in _WAITING_WORK:
+                _WAITING_WORK.remove(item)
+
+
 def map_in_pool(function, items: list, workers: int = 2) -> list:
     """``[function(item) for item in items]``, spread over forked workers when there is
     more than one item and more than one CPU; exceptions propagate (the workers are
-    stopped first)."""
+    stopped first). Waiting for the last tasks, this process does the work of
+    :func:`while_waiting`, if any."""
     pool = fork_pool(workers) if len(items) > 1 else None
     if pool is None:
         return [function(item) for item in items]
     try:
-        results = list(pool.map(function, items, chunksize=max(1, len(items) // (4 * workers))))
+        if _WAITING_WORK:
+            futures = [pool.submit(function, item) for item in items]
+            _wait_working(futures, min(workers, usable_cpus()))
+            results = [future.result() for future in futures]
+        else:
+            chunks = max(1, len(items) // (4 * workers))
+            results = list(pool.map(function, items, chunksize=chunks))
     except BaseException:
         abandon(pool)
         raise
     pool.shutdown()
     return results
+
+
+def _wait_working(futures: list, workers: int) -> None:
+    """Wait for ``futures`` (a failed one raises at once); once fewer than ``workers`` are
+    unfinished, do the waiting work here."""
+    pending = set(futures)
+    while pending and _WAITING_WORK:
+        done, pending = wait(pending, return_when=FIRST_COMPLETED)
+        for future in done:
+            future.result()
+        if len(pending) < workers:
+            while _WAITING_WORK:
+                work = _WAITING_WORK.pop(0)
+                with suppress(Exception):  # for later: see while_waiting
+                    work()

@@ -51,8 +51,7 @@ def write_products(result: StudyResult, out: Path, *, figures: bool) -> None:
     started = time.perf_counter()
     study = result.study
     if figures:  # loaded once here, not in every forked worker
-        import matplotlib.backends.backend_agg  # noqa: F401
-        import matplotlib.figure  # noqa: F401
+        load_matplotlib()
     tasks = product_tasks(result, out, figures=figures)
     done = run_tasks(tasks)
     _warn_skipped(f"{study.name} report", tasks, done)
@@ -64,6 +63,12 @@ def write_products(result: StudyResult, out: Path, *, figures: bool) -> None:
     elif study.report is not None:
         study.report(result, out)
     result.timings["figures_and_report_s"] = time.perf_counter() - started
+
+
+def load_matplotlib() -> None:
+    """Import what the figures are drawn with (matplotlib's figure on the Agg canvas)."""
+    import matplotlib.backends.backend_agg  # noqa: F401
+    import matplotlib.figure  # noqa: F401
 
 
 def product_tasks(result: StudyResult, out: Path, *, figures: bool) -> list[Task]:

@@ -34,7 +34,7 @@ from hgvmodel.errors import (
 )
 from hgvmodel.fingerprint import fingerprint, registered_plugins
 from hgvmodel.solver import SolverOptions
-from hgvmodel.storage import atomic_write_json, checksum
+from hgvmodel.storage import atomic_write_json, checksum, csv_bytes
 from hgvmodel.study.branches import run_steps, runs_chains
 from hgvmodel.study.definition import Study, StudyResult, select_steps
 from hgvmodel.study.lock import FolderLock
@@ -47,8 +47,8 @@ from hgvmodel.study.outputs import (
     write_steps,
     write_table,
 )
-from hgvmodel.study.parallel import abandon, fork_pool
-from hgvmodel.study.products import write_products
+from hgvmodel.study.parallel import abandon, fork_pool, while_waiting
+from hgvmodel.study.products import load_matplotlib, write_products
 from hgvmodel.validation import (
     require_bool,
     require_callable,
@@ -112,10 +112,12 @@ def _run(
     manager = ContinuationManager(solver=solver, progress=progress, store=store)
     pool = _verification_pool(list(selected))
     try:
-        # independent chains on both cores, each step post-processed where it ran
-        outcomes, finished = run_steps(manager, list(selected), finish=_finish_outcome)
+        # independent chains on both cores, each step post-processed where it ran; pandas
+        # (for the tables of the steps the workers return) is imported as the last chain runs
+        with while_waiting(load_pandas):
+            outcomes, finished = run_steps(manager, list(selected), finish=_finish_outcome)
         solved = time.perf_counter()
-        result = _post_process(study, outcomes, finished, pool)
+        result, encoded = _post_process(study, outcomes, finished, pool)
     except BaseException:  # an interrupt, a failed step or check: stop the workers now
         if pool is not None:
             abandon(pool)
@@ -126,7 +128,7 @@ def _run(
     _report_unverified(result, progress)
     checksums: dict[str, str] = {}
     if out is not None:
-        checksums.update(write_steps(result, store))
+        checksums.update(write_steps(result, store, encoded))
         summary = result.summary
         if steps is not None:  # a partial run: the other steps' rows stay
             stored = recorded_checksum(out, "summary.csv")
@@ -138,7 +140,9 @@ def _run(
     if steps is None and study.analyses:  # analyses need the whole study
         analysed = time.perf_counter()
         keys = [manager.keys.get(step.name, "") for step in selected]
-        _run_analyses(result, out, keys, fresh=fresh, progress=progress)
+        # matplotlib, for the figures after them, is imported as an analysis' last task runs
+        with while_waiting(*([load_matplotlib] if figures and out is not None else [])):
+            _run_analyses(result, out, keys, fresh=fresh, progress=progress)
         result.timings["analyses_s"] = time.perf_counter() - analysed
         if out is not None:
             checksums.update(_table_checksums(out, result.tables))
@@ -189,40 +193,44 @@ def _verification_pool(steps: list[Step]):
 
 def _post_process(
     study: Study, outcomes: list[StepOutcome], finished: dict[str, tuple], pool
-) -> StudyResult:
+) -> tuple[StudyResult, dict[str, bytes]]:
     """Verify every solved step and tabulate every step: ``finished`` holds what the chains'
     workers did already (:func:`_finish_outcome` by name), the rest is done here, its checks
-    on ``pool`` (if not None)."""
+    on ``pool`` (if not None). Also ``{name: trajectory table as CSV}`` of the tables the
+    workers encoded already."""
     left = [o for o in outcomes if o.name not in finished]
     finished = {**finished, **_finish_here(left, pool)}
     import pandas as pd
 
-    verifications, frames, rows = {}, {}, []
+    verifications, frames, encoded, rows = {}, {}, {}, []
     for outcome in outcomes:
-        check, frame = finished[outcome.name]
+        check, frame, table = finished[outcome.name]
         if check is not None:
             verifications[outcome.name] = check
         if frame is not None:
             frames[outcome.name] = frame
+        if table is not None:
+            encoded[outcome.name] = table
         row = summary_row(outcome, frame, check)
         if study.summary_columns is not None:
             row.update(study.summary_columns(outcome))
         rows.append(row)
-    return StudyResult(study, outcomes, frames, verifications, pd.DataFrame(rows), {})
+    result = StudyResult(study, outcomes, frames, verifications, pd.DataFrame(rows), {})
+    return result, encoded
 
 
 def _finish_here(outcomes: list[StepOutcome], pool) -> dict[str, tuple]:
-    """``{name: (verification, frame)}`` of steps that ran in this process: the
+    """``{name: (verification, frame, None)}`` of steps that ran in this process: the
     re-propagation checks on ``pool``'s workers while this process builds the trajectory
     tables (with one solved step too: its check and its table, with their imports -- SciPy
     there, pandas here -- take both cores); all here without a pool."""
     checks = {o.name: arguments for o in outcomes if (arguments := _verification_arguments(o))}
     if pool is None or not checks:
-        return {o.name: _finish_outcome(o) for o in outcomes}
+        return {o.name: _finish_outcome(o, encode=False) for o in outcomes}
     pending = {name: pool.submit(_verify_step, arguments) for name, arguments in checks.items()}
     frames = {o.name: _frame(o) for o in outcomes}
     done = {name: future.result() for name, future in pending.items()}
-    return {o.name: (done.get(o.name), frames[o.name]) for o in outcomes}
+    return {o.name: (done.get(o.name), frames[o.name], None) for o in outcomes}
 
 
 def _verification_arguments(outcome: StepOutcome) -> tuple | None:
@@ -238,10 +246,20 @@ def _verify_step(arguments) -> Verification:
     return verify(trajectory, vehicles, planet)
 
 
-def _finish_outcome(outcome: StepOutcome) -> tuple:
-    """A step's post-processing: ``(verification or None, trajectory table or None)``."""
+def _finish_outcome(outcome: StepOutcome, encode: bool = True) -> tuple:
+    """A step's post-processing: ``(verification or None, trajectory table or None, the
+    table as CSV or None)``. A chain's worker (:func:`~.branches.run_steps`) encodes the
+    table where it builds it (``encode``): the CSV formatting of every step's table, 0.2-0.4
+    s for the thesis' 28, then runs on both cores instead of in this process alone."""
     arguments = _verification_arguments(outcome)
-    return (_verify_step(arguments) if arguments else None), _frame(outcome)
+    frame = _frame(outcome)
+    table = csv_bytes(frame) if encode and frame is not None else None
+    return (_verify_step(arguments) if arguments else None), frame, table
+
+
+def load_pandas() -> None:
+    """Import what the summary and the trajectory tables are built with."""
+    import pandas  # noqa: F401
 
 
 def _frame(outcome: StepOutcome):
