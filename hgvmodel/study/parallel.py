@@ -68,6 +68,7 @@ def fork_pool(
 
 def _start_worker(preload: Callable[[], object] | None) -> None:
     in_child()
+    _WAITING_WORK.clear()  # the waiting work is the forking process' own
     if preload is not None:
         preload()
 
