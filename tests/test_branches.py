@@ -76,6 +76,12 @@ def test_a_study_s_chains_in_parallel_give_the_serial_numbers(tmp_path, monkeypa
     assert [o.name for o in parallel.outcomes] == [step.name for step in _steps()]
     assert [o.index for o in parallel.outcomes] == list(range(6))
     pd.testing.assert_frame_equal(_numbers(parallel.summary), _numbers(serial.summary))
+    # the trajectory tables the chains' workers encoded are the serial run's, byte for byte
+    tables = sorted((tmp_path / "parallel" / "steps").glob("*/trajectory.csv"))
+    assert len(tables) == 6
+    for path in tables:
+        twin = tmp_path / "serial" / "steps" / path.parent.name / "trajectory.csv"
+        assert path.read_bytes() == twin.read_bytes()
     # every step was stored (by the workers for the chains) and a rerun loads them all
     again = run_study(study, tmp_path / "parallel", figures=False, progress=None)
     assert all(outcome.resumed for outcome in again.outcomes[1:])
