@@ -43,7 +43,11 @@ if TYPE_CHECKING:
 
 def write_table(path: Path, frame: pd.DataFrame) -> str:
     """``frame`` as CSV at ``path`` (atomically); the SHA-256 of what was written."""
-    data = csv_bytes(frame)
+    return write_encoded(path, csv_bytes(frame))
+
+
+def write_encoded(path: Path, data: bytes) -> str:
+    """A table already encoded (:func:`csv_bytes`) at ``path`` (atomically); its SHA-256."""
     atomic_write_bytes(path, data)
     return checksum(data)
 
@@ -60,9 +64,10 @@ def write_steps(
             path = store.step_folder(outcome.index, outcome.name) / "trajectory.csv"
             data = (encoded or {}).get(outcome.name)
             if data is None:
-                data = csv_bytes(result.frames[outcome.name])
-            atomic_write_bytes(path, data)
-            written[path.relative_to(store.folder.parent).as_posix()] = checksum(data)
+                digest = write_table(path, result.frames[outcome.name])
+            else:
+                digest = write_encoded(path, data)
+            written[path.relative_to(store.folder.parent).as_posix()] = digest
     return written
 
 

@@ -19,6 +19,7 @@ import time
 import warnings
 from collections.abc import Callable
 from dataclasses import replace
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -114,8 +115,9 @@ def _run(
     try:
         # independent chains on both cores, each step post-processed where it ran; pandas
         # (for the tables of the steps the workers return) is imported as the last chain runs
+        finish = partial(_finish_outcome, encode=out is not None)  # CSVs only to be written
         with while_waiting(load_pandas):
-            outcomes, finished = run_steps(manager, list(selected), finish=_finish_outcome)
+            outcomes, finished = run_steps(manager, list(selected), finish=finish)
         solved = time.perf_counter()
         result, encoded = _post_process(study, outcomes, finished, pool)
     except BaseException:  # an interrupt, a failed step or check: stop the workers now
@@ -249,8 +251,9 @@ def _verify_step(arguments) -> Verification:
 def _finish_outcome(outcome: StepOutcome, encode: bool = True) -> tuple:
     """A step's post-processing: ``(verification or None, trajectory table or None, the
     table as CSV or None)``. A chain's worker (:func:`~.branches.run_steps`) encodes the
-    table where it builds it (``encode``): the CSV formatting of every step's table, 0.2-0.4
-    s for the thesis' 28, then runs on both cores instead of in this process alone."""
+    table where it builds it when the run writes its tables (``encode``): the CSV formatting
+    of every step's table, 0.2-0.4 s for the thesis' 28, then runs on both cores instead of
+    in this process alone."""
     arguments = _verification_arguments(outcome)
     frame = _frame(outcome)
     table = csv_bytes(frame) if encode and frame is not None else None
