@@ -55,7 +55,7 @@ def main() -> None:
         draws = [
             ("report draft", lambda: report_draft(result, out)),
             *[
-                (f"verification {job[2].name}", lambda job=job: products._verification(*job))
+                (f"verification {job[2].name}", lambda job=job: products.draw_verification(*job))
                 for job in verification
             ],
             *figure_plan(result, out / "figures"),

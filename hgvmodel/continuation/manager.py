@@ -80,9 +80,13 @@ class ContinuationManager:
         require_bool("manager.keep_models", self.keep_models)
         self.models = ModelPool(self.outcomes, keep_models=self.keep_models)
 
-    def run(self, steps: list[Step]) -> list[StepOutcome]:
+    def run(
+        self, steps: list[Step], after_step: Callable[[StepOutcome], object] | None = None
+    ) -> list[StepOutcome]:
         """Run ``steps`` after those already run (which they may name as seeds); every
-        outcome so far."""
+        outcome so far. ``after_step(outcome)``, if given, is called as each step's outcome
+        is recorded (e.g. to post-process it elsewhere while the next step runs)."""
+        require_callable("ContinuationManager.run after_step", after_step)
         _check_steps(steps, [outcome.name for outcome in self.outcomes])
         previous = self.outcomes[-1].name if self.outcomes else None
         for step in steps:
@@ -91,7 +95,9 @@ class ContinuationManager:
                 self.models.expect(seed)
             previous = step.name
         for step in steps:
-            self.run_step(step)
+            outcome = self.run_step(step)
+            if after_step is not None:
+                after_step(outcome)
         return self.outcomes
 
     def outcome(self, name: str) -> StepOutcome:

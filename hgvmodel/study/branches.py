@@ -12,7 +12,9 @@ their Pyomo models. A step tree of another shape (a fork inside a chain) runs se
 
 A caller's per-step post-processing (``finish``: the study's re-propagation check and
 trajectory table) runs where the outcome is: a chain's steps in the chain's worker, right
-after the chain; the trunk's in one more task beside the chains. The run and its
+after the chain; the trunk's in one more task beside the chains, unless the caller
+post-processes the trunk's steps itself as they are recorded (``ahead``: the runner's
+:mod:`~hgvmodel.study.side_worker`, on the core the trunk leaves idle). The run and its
 post-processing are then one pass over both cores, not two separated by a wait.
 """
 
@@ -72,22 +74,32 @@ def run_steps(
     manager: ContinuationManager,
     steps: list[Step],
     finish: Callable[[StepOutcome], object] | None = None,
+    ahead: Callable[[StepOutcome], object] | None = None,
 ) -> tuple[list[StepOutcome], dict[str, object]]:
     """``manager.run(steps)``, with the chains after the trunk on forked workers when there
     are two or more and the machine can fork: every outcome so far, in ``steps`` order, and
-    ``{name: finish(outcome)}`` for the outcomes of ``steps`` when they ran on workers
-    (empty when they ran here: the caller finishes them itself)."""
+    ``{name: finish(outcome)}`` for the outcomes of ``steps`` that ran on workers (empty
+    when they all ran here: the caller finishes them itself).
+
+    ``ahead(outcome)``, if given, is called in this process for each step recorded here
+    while more steps follow -- the trunk's, or in a serial run every step but the last -- so
+    that the caller can post-process it while the others run; the trunk's steps are then
+    not ``finish``-ed here."""
     global _FORKED
     previous = manager.outcomes[-1].name if manager.outcomes else None
     if not runs_chains(steps, previous):
-        return manager.run(steps), {}
+        last = steps[-1].name if steps else None
+        if ahead is None:
+            return manager.run(steps), {}
+        return manager.run(steps, lambda o: ahead(o) if o.name != last else None), {}
     trunk, chains = plan(steps, previous)
     before = len(manager.outcomes)
-    manager.run(trunk)
+    manager.run(trunk, ahead)
     trunk_outcomes = manager.outcomes[before:]
     _FORKED = (manager, trunk_outcomes, chains, finish)
     # the chains, then the trunk's post-processing (short: it fills a core's last gap)
-    tasks = list(range(len(chains))) + ([_TRUNK] if finish is not None else [])
+    trunk_task = finish is not None and ahead is None
+    tasks = list(range(len(chains))) + ([_TRUNK] if trunk_task else [])
     try:
         results = map_in_pool(_run_chain, tasks)
     finally:

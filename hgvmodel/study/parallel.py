@@ -17,6 +17,7 @@ once (:func:`abandon`) instead of waiting for their tasks, so no worker outlives
 
 from __future__ import annotations
 
+import gc
 import multiprocessing
 import os
 from collections.abc import Callable, Iterator
@@ -67,6 +68,10 @@ def fork_pool(
 
 
 def _start_worker(preload: Callable[[], object] | None) -> None:
+    # the garbage collector leaves the forked heap alone: its full collections in a worker
+    # scanned every object inherited from this process (~0.1-0.2 s each, measured in the
+    # thesis' workers) and wrote to their pages, which fork shares until written
+    gc.freeze()
     in_child()
     _WAITING_WORK.clear()  # the waiting work is the forking process' own
     if preload is not None:
@@ -87,11 +92,12 @@ def abandon(pool: ProcessPoolExecutor) -> None:
 
 @contextmanager
 def while_waiting(*work: Callable[[], object]) -> Iterator[None]:
-    """Inside the block, the first :func:`map_in_pool` that has fewer unfinished tasks than
-    workers (a core with nothing to do) runs each of ``work`` once in this process, in order,
-    while its last tasks run. Work is for later, never needed by the block (e.g. importing
-    what comes after it), so what no pool ran is dropped when the block ends, and work that
-    fails is dropped too: the code that needs it meets the same failure where it belongs."""
+    """Inside the block, a :func:`map_in_pool` that has fewer unfinished tasks than workers
+    (a core with nothing to do) runs ``work`` in this process, in order, one piece at a time
+    while its last tasks run; what is left when they end waits for the block's next pool.
+    Work is for later, never needed by the block (e.g. importing what comes after it), so
+    what no pool ran is dropped when the block ends, and work that fails is dropped too: the
+    code that needs it meets the same failure where it belongs."""
     _WAITING_WORK.extend(work)
     try:
         yield
@@ -125,15 +131,19 @@ def map_in_pool(function, items: list, workers: int = 2) -> list:
 
 
 def _wait_working(futures: list, workers: int) -> None:
-    """Wait for ``futures`` (a failed one raises at once); once fewer than ``workers`` are
-    unfinished, do the waiting work here."""
+    """Wait for ``futures`` (a failed one raises at once); while fewer than ``workers`` are
+    unfinished, do the waiting work here, a piece at a time, until none is left or every
+    task has ended."""
     pending = set(futures)
     while pending and _WAITING_WORK:
         done, pending = wait(pending, return_when=FIRST_COMPLETED)
         for future in done:
             future.result()
-        if len(pending) < workers:
-            while _WAITING_WORK:
-                work = _WAITING_WORK.pop(0)
-                with suppress(Exception):  # for later: see while_waiting
-                    work()
+        while pending and _WAITING_WORK and len(pending) < workers:
+            work = _WAITING_WORK.pop(0)
+            with suppress(Exception):  # for later: see while_waiting
+                work()
+            done = {future for future in pending if future.done()}
+            for future in done:
+                future.result()
+            pending -= done

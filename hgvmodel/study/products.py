@@ -44,15 +44,18 @@ Task = tuple[str, str, Callable[[], object]]
 _TASKS: list[Task] = []
 
 
-def write_products(result: StudyResult, out: Path, *, figures: bool) -> None:
+def write_products(
+    result: StudyResult, out: Path, *, figures: bool, drawn: frozenset[Path] = frozenset()
+) -> None:
     """The figures (with ``figures``) and the report (the analyses' tables are on disk
     already: written with their key by :func:`~hgvmodel.study.outputs.store_analyses`, or
-    the ones it loaded); ``result.timings["figures_and_report_s"]`` records the time."""
+    the ones it loaded); ``result.timings["figures_and_report_s"]`` records the time.
+    ``drawn``: verification figures this run has written already (not drawn again)."""
     started = time.perf_counter()
     study = result.study
     if figures:  # loaded once here, not in every forked worker
         load_matplotlib()
-    tasks = product_tasks(result, out, figures=figures)
+    tasks = product_tasks(result, out, figures=figures, drawn=drawn)
     done = run_tasks(tasks)
     _warn_skipped(f"{study.name} report", tasks, done)
     if isinstance(study.report, TwoPartReport):
@@ -71,8 +74,11 @@ def load_matplotlib() -> None:
     import matplotlib.figure  # noqa: F401
 
 
-def product_tasks(result: StudyResult, out: Path, *, figures: bool) -> list[Task]:
-    """The tasks of :func:`write_products`, the longest first (module docstring)."""
+def product_tasks(
+    result: StudyResult, out: Path, *, figures: bool, drawn: frozenset[Path] = frozenset()
+) -> list[Task]:
+    """The tasks of :func:`write_products`, the longest first (module docstring), without
+    the verification figures in ``drawn``."""
     study = result.study
     tasks: list[Task] = []
     if figures and study.figures is not None:
@@ -81,12 +87,8 @@ def product_tasks(result: StudyResult, out: Path, *, figures: bool) -> list[Task
         tasks.append((DRAFT, "report", partial(study.report.draft, result, out)))
     if not figures:
         return tasks
-    for trajectory, propagated, path, title in verification_figure_jobs(
-        result, out / "figures" / "verification"
-    ):
-        tasks.append(
-            (FIGURES, path.name, partial(_verification, trajectory, propagated, path, title))
-        )
+    for job in verification_figure_jobs(result, out / "figures" / "verification", drawn):
+        tasks.append((FIGURES, job[2].name, partial(draw_verification, *job)))
     if study.figure_plan is not None:
         folder = out / "figures"
         folder.mkdir(parents=True, exist_ok=True)
@@ -153,27 +155,32 @@ def _warn_skipped(what: str, tasks: list, done: list) -> None:
             warnings.warn(f"{what}: figure {name} skipped: {skipped}", stacklevel=3)
 
 
-def verification_figure_jobs(result: StudyResult, folder: Path) -> list[tuple]:
+def verification_figure_jobs(
+    result: StudyResult, folder: Path, drawn: frozenset[Path] = frozenset()
+) -> list[tuple]:
     """``(trajectory, propagated, path, title)`` for each step chosen for a verification
-    figure (every solved step unless the study names some)."""
+    figure (every solved step unless the study names some), except the figures in
+    ``drawn``."""
     jobs = []
-    chosen = result.study.verification_figures
     for outcome in result.outcomes:
         check = result.verifications.get(outcome.name)
-        if check is not None and (chosen is None or outcome.name in chosen):
-            path = folder / f"{folder_name(outcome.index, outcome.name)}.png"
-            jobs.append(
-                (
-                    outcome.trajectory,
-                    check.propagated,
-                    path,
-                    f"{outcome.name}: collocation vs DOP853",
-                )
-            )
+        target = verification_target(result.study, outcome, folder)
+        if check is not None and target is not None and target[0] not in drawn:
+            jobs.append((outcome.trajectory, check.propagated, *target))
     return jobs
 
 
-def _verification(trajectory, propagated, path: Path, title: str) -> Path:
+def verification_target(study, outcome, folder: Path) -> tuple[Path, str] | None:
+    """``(path, title)`` of ``outcome``'s verification figure in ``folder``, or None when
+    ``study`` names other steps for them; drawn only for a step with a re-propagation check."""
+    chosen = study.verification_figures
+    if chosen is not None and outcome.name not in chosen:
+        return None
+    path = folder / f"{folder_name(outcome.index, outcome.name)}.png"
+    return path, f"{outcome.name}: collocation vs DOP853"
+
+
+def draw_verification(trajectory, propagated, path: Path, title: str) -> Path:
     """One verification figure: collocation nodes over the re-propagated states."""
     from hgvmodel.analysis.plotting import plot_verification
 

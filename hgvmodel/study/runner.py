@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 
 from hgvmodel import __version__
 from hgvmodel.analysis.results import phase_vehicles, summary_row, trajectory_frame
-from hgvmodel.analysis.verification import Verification, load_integrators, verify
+from hgvmodel.analysis.verification import Verification, verify
 from hgvmodel.continuation import ContinuationManager, Solve, Step, StepKind, StepOutcome
 from hgvmodel.continuation.store import StepStore
 from hgvmodel.errors import (
@@ -48,8 +48,15 @@ from hgvmodel.study.outputs import (
     write_steps,
     write_table,
 )
-from hgvmodel.study.parallel import abandon, fork_pool, while_waiting
-from hgvmodel.study.products import load_matplotlib, write_products
+from hgvmodel.study.parallel import while_waiting
+from hgvmodel.study.products import (
+    draw_verification,
+    load_matplotlib,
+    verification_figure_jobs,
+    verification_target,
+    write_products,
+)
+from hgvmodel.study.side_worker import SideWorker
 from hgvmodel.validation import (
     require_bool,
     require_callable,
@@ -97,6 +104,36 @@ def run_study(
         return _run(lock.folder, *run)
 
 
+def _solve_steps(
+    manager: ContinuationManager, study: Study, selected, out: Path | None, figures: bool
+) -> tuple[StudyResult, dict[str, bytes], set[Path], float]:
+    """Run and post-process the steps: ``(result, {name: trajectory CSV} encoded already,
+    verification figures written, time.perf_counter() when the steps were solved)``."""
+    finish = partial(_finish_outcome, encode=out is not None)  # CSVs only to be written
+    side = _side_worker(study, list(selected), finish, out / "figures" if figures and out else None)
+    drawn: set[Path] = set()
+    try:
+        # independent chains on both cores, each step post-processed where it ran (the steps
+        # solved here on the side worker, as they are recorded); pandas (for the tables of
+        # the steps the workers return) is imported as the last chain runs
+        with while_waiting(load_pandas):
+            outcomes, finished = run_steps(
+                manager, list(selected), finish=finish, ahead=side.submit if side else None
+            )
+        solved = time.perf_counter()
+        if side is not None:
+            ahead, drawn = side.collect()
+            finished = {**finished, **ahead}
+        result, encoded = _post_process(study, outcomes, finished, side.pool if side else None)
+    except BaseException:  # an interrupt, a failed step or check: stop the workers now
+        if side is not None:
+            side.abandon()
+        raise
+    if side is not None:
+        side.close()
+    return result, encoded, drawn, solved
+
+
 def _check_arguments(study, steps, figures, progress, fresh) -> None:
     require_instance("run_study study", study, Study)
     require_optional_text("run_study steps", steps)
@@ -111,21 +148,7 @@ def _run(
     positions = {step.name: position for position, step in enumerate(study.steps)}
     store = StepStore(out / "steps", fresh=fresh, positions=positions) if out else None
     manager = ContinuationManager(solver=solver, progress=progress, store=store)
-    pool = _verification_pool(list(selected))
-    try:
-        # independent chains on both cores, each step post-processed where it ran; pandas
-        # (for the tables of the steps the workers return) is imported as the last chain runs
-        finish = partial(_finish_outcome, encode=out is not None)  # CSVs only to be written
-        with while_waiting(load_pandas):
-            outcomes, finished = run_steps(manager, list(selected), finish=finish)
-        solved = time.perf_counter()
-        result, encoded = _post_process(study, outcomes, finished, pool)
-    except BaseException:  # an interrupt, a failed step or check: stop the workers now
-        if pool is not None:
-            abandon(pool)
-        raise
-    if pool is not None:
-        pool.shutdown()
+    result, encoded, drawn, solved = _solve_steps(manager, study, selected, out, figures)
     result.timings.update(solve_s=solved - started, post_processing_s=time.perf_counter() - solved)
     _report_unverified(result, progress)
     checksums: dict[str, str] = {}
@@ -142,14 +165,14 @@ def _run(
     if steps is None and study.analyses:  # analyses need the whole study
         analysed = time.perf_counter()
         keys = [manager.keys.get(step.name, "") for step in selected]
-        # matplotlib, for the figures after them, is imported as an analysis' last task runs
-        with while_waiting(*([load_matplotlib] if figures and out is not None else [])):
+        # as an analysis' last task runs: matplotlib imported, verification figures drawn
+        with while_waiting(*(_early_drawing(result, out, drawn) if figures and out else [])):
             _run_analyses(result, out, keys, fresh=fresh, progress=progress)
         result.timings["analyses_s"] = time.perf_counter() - analysed
         if out is not None:
             checksums.update(_table_checksums(out, result.tables))
     if out is not None:
-        write_products(result, out, figures=figures)
+        write_products(result, out, figures=figures, drawn=frozenset(drawn))
     result.timings["total_s"] = time.perf_counter() - started
     if out is not None:
         atomic_write_json(
@@ -182,24 +205,46 @@ def _with_solve_cap(
     return replace(study.solver, max_wall_time_s=cap), capped
 
 
-def _verification_pool(steps: list[Step]):
-    """Forked workers for the re-propagation checks of the solve steps that run in this
-    process (:func:`_finish_here`), started before the steps so that they load SciPy's
-    integrators while the steps solve; None when the steps' chains run on workers (they check
-    their steps there), nothing is solved, or the machine cannot fork."""
-    solves = sum(1 for step in steps if isinstance(step, Solve))
-    if solves == 0 or runs_chains(steps):
+def _side_worker(
+    study: Study, steps: list[Step], finish, figures: Path | None
+) -> SideWorker | None:
+    """The :class:`~.side_worker.SideWorker` of the solve steps that run in this process
+    (started before them, so that it loads what it needs while they solve), drawing their
+    verification figures into ``figures / "verification"`` (None: no figures); None when
+    nothing is solved or the machine cannot fork."""
+    if not any(isinstance(step, Solve) for step in steps):
         return None
-    return fork_pool(workers=min(2, solves), preload=load_integrators)
+    # steps post-processed ahead: the trunk's before the chains, a serial run's but the last
+    ahead = runs_chains(steps) or len(steps) > 1
+    target = _no_figure
+    if figures is not None:
+        target = partial(verification_target, study, folder=figures / "verification")
+    side = SideWorker(finish, target, ahead=ahead, draws=figures is not None)
+    return side if side.running else None
+
+
+def _no_figure(_outcome: StepOutcome) -> None:
+    return None
+
+
+def _early_drawing(result: StudyResult, out: Path, drawn: set[Path]) -> list[Callable]:
+    """Waiting work (:func:`~.parallel.while_waiting`) for the analyses: import matplotlib,
+    then draw the verification figures not yet in ``drawn``, one task each (adding it)."""
+    jobs = verification_figure_jobs(result, out / "figures" / "verification", frozenset(drawn))
+    return [load_matplotlib, *(partial(_draw_early, job, drawn) for job in jobs)]
+
+
+def _draw_early(job: tuple, drawn: set[Path]) -> None:
+    drawn.add(draw_verification(*job))
 
 
 def _post_process(
     study: Study, outcomes: list[StepOutcome], finished: dict[str, tuple], pool
 ) -> tuple[StudyResult, dict[str, bytes]]:
     """Verify every solved step and tabulate every step: ``finished`` holds what the chains'
-    workers did already (:func:`_finish_outcome` by name), the rest is done here, its checks
-    on ``pool`` (if not None). Also ``{name: trajectory table as CSV}`` of the tables the
-    workers encoded already."""
+    workers and the side worker did already (:func:`_finish_outcome` by name), the rest is
+    done here, its checks on ``pool`` (if not None). Also ``{name: trajectory table as
+    CSV}`` of the tables the workers encoded already."""
     left = [o for o in outcomes if o.name not in finished]
     finished = {**finished, **_finish_here(left, pool)}
     import pandas as pd
