@@ -1,8 +1,13 @@
 """A study's independent chains on both cores (hgvmodel.study.branches): how steps split into
 a trunk and chains, and a study run with its chains in forked workers gives the numbers of a
-serial run, stores every step, and resumes from them."""
+serial run, stores every step, and resumes from them. The steps solved in the study's own
+process (the trunk, or a serial run's) are post-processed on the side worker as they are
+recorded: the same checks, tables and figures as without it, each figure drawn once."""
 
 from __future__ import annotations
+
+import os
+import time
 
 import pandas as pd
 import pytest
@@ -11,7 +16,8 @@ from hgvmodel.constraints import HeatRateLimit
 from hgvmodel.continuation import Propagate, Solve
 from hgvmodel.physics.vehicle import HARV
 from hgvmodel.problem import BoundaryConditions, GlideProblem, Mesh
-from hgvmodel.study import Study, branches, run_study
+from hgvmodel.study import Study, branches, products, run_study
+from hgvmodel.study import parallel as parallel_module
 
 PROBLEM = GlideProblem(
     vehicle=HARV,
@@ -86,3 +92,165 @@ def test_a_study_s_chains_in_parallel_give_the_serial_numbers(tmp_path, monkeypa
     again = run_study(study, tmp_path / "parallel", figures=False, progress=None)
     assert all(outcome.resumed for outcome in again.outcomes[1:])
     pd.testing.assert_frame_equal(_numbers(again.summary), _numbers(parallel.summary))
+
+
+# the side worker: the steps solved in this process, post-processed as they are recorded
+
+
+def _drawing_recorded(monkeypatch, folder):
+    """Record every verification figure drawn (``<figure>.<pid>`` files in ``folder``),
+    wherever it is drawn: forked workers inherit the patch."""
+    folder.mkdir()
+    draw = products.draw_verification
+
+    def recorded(trajectory, propagated, path, title):
+        (folder / f"{path.stem}.{os.getpid()}").touch()
+        return draw(trajectory, propagated, path, title)
+
+    monkeypatch.setattr(products, "draw_verification", recorded)
+    # the runner imported it by name
+    monkeypatch.setattr("hgvmodel.study.runner.draw_verification", recorded)
+
+
+def _drawn(folder) -> dict[str, list[int]]:
+    drawn: dict[str, list[int]] = {}
+    for marker in folder.iterdir():
+        figure, pid = marker.name.rsplit(".", 1)
+        drawn.setdefault(figure, []).append(int(pid))
+    return drawn
+
+
+def _side_work_started(monkeypatch):
+    """Make the side worker's collect() wait until what was sent has started, so that it is
+    not taken back (it would be when the steps end before the worker took it: a race the
+    tests must not depend on)."""
+    from hgvmodel.study.side_worker import SideWorker
+
+    collect = SideWorker.collect
+
+    def collect_started(self):
+        for future in self._futures.values():
+            while not (future.running() or future.done()):
+                time.sleep(0.01)
+        return collect(self)
+
+    monkeypatch.setattr(SideWorker, "collect", collect_started)
+
+
+def _without_forks(monkeypatch, study, out):
+    with monkeypatch.context() as patch:
+        patch.setattr(parallel_module, "usable_cpus", lambda: 1)
+        return run_study(study, out, progress=None)
+
+
+def _same_outputs(result, alone, out, alone_out) -> None:
+    pd.testing.assert_frame_equal(_numbers(result.summary), _numbers(alone.summary))
+    for path in sorted((out / "steps").glob("*/trajectory.csv")):
+        twin = alone_out / "steps" / path.parent.name / "trajectory.csv"
+        assert path.read_bytes() == twin.read_bytes()
+    for name, check in result.verifications.items():
+        assert check.max_state_error == alone.verifications[name].max_state_error
+    figures = sorted(p.name for p in (out / "figures" / "verification").glob("*.png"))
+    assert figures == sorted(p.name for p in (alone_out / "figures" / "verification").iterdir())
+
+
+@pytest.mark.solver
+def test_a_serial_run_post_processes_all_but_its_last_step_on_the_side(tmp_path, monkeypatch):
+    if not parallel_module.can_fork():
+        pytest.skip("this machine cannot fork two workers")
+    steps = tuple(_steps()[:3])  # guess, free, chapman 1: no fork
+    study = Study(name="serial", description="three steps", steps=steps)
+    _drawing_recorded(monkeypatch, tmp_path / "drawn")
+    _side_work_started(monkeypatch)
+    result = run_study(study, tmp_path / "run", progress=None)
+    drawn = _drawn(tmp_path / "drawn")
+    assert result.succeeded and result.verified
+    # one figure per solved step, each drawn once; the first solve's while the next solved
+    assert sorted(drawn) == ["01_free", "02_chapman_1"]
+    assert all(len(pids) == 1 for pids in drawn.values())
+    # the last step's is the products' one task, drawn here; the first's on the side worker
+    assert drawn["02_chapman_1"] == [os.getpid()] and drawn["01_free"][0] != os.getpid()
+    alone = _without_forks(monkeypatch, study, tmp_path / "alone")
+    _same_outputs(result, alone, tmp_path / "run", tmp_path / "alone")
+
+
+@pytest.mark.solver
+def test_a_chain_run_post_processes_its_trunk_on_the_side(tmp_path, monkeypatch):
+    if not parallel_module.can_fork():
+        pytest.skip("this machine cannot fork two workers")
+    study = Study(name="branches", description="two limit chains", steps=tuple(_steps()))
+    _drawing_recorded(monkeypatch, tmp_path / "drawn")
+    _side_work_started(monkeypatch)
+    result = run_study(study, tmp_path / "run", progress=None)
+    drawn = _drawn(tmp_path / "drawn")
+    assert result.succeeded and result.verified
+    assert len(drawn) == 5 and all(len(pids) == 1 for pids in drawn.values())
+    trunk = drawn.pop("01_free")[0]
+    assert trunk != os.getpid()
+    assert trunk not in {pid for pids in drawn.values() for pid in pids}  # not a product's
+    alone = _without_forks(monkeypatch, study, tmp_path / "alone")
+    _same_outputs(result, alone, tmp_path / "run", tmp_path / "alone")
+
+
+@pytest.mark.solver
+def test_a_study_naming_its_verification_figures_gets_only_those(tmp_path, monkeypatch):
+    steps = tuple(_steps()[:3])
+    study = Study(
+        name="chosen",
+        description="one chosen figure",
+        steps=steps,
+        verification_figures=("chapman 1",),
+    )
+    _drawing_recorded(monkeypatch, tmp_path / "drawn")
+    run_study(study, tmp_path / "run", progress=None)
+    assert sorted(_drawn(tmp_path / "drawn")) == ["02_chapman_1"]
+
+
+@pytest.mark.solver
+def test_the_products_leave_out_the_verification_figures_drawn_already(tmp_path):
+    study = Study(name="one", description="one solve", steps=tuple(_steps()[:2]))
+    result = run_study(study, tmp_path, figures=False, progress=None)
+    folder = tmp_path / "figures" / "verification"
+    jobs = products.verification_figure_jobs(result, folder)
+    assert [job[2].name for job in jobs] == ["01_free.png"]
+    assert products.verification_figure_jobs(result, folder, frozenset({jobs[0][2]})) == []
+    kinds = products.product_tasks(result, tmp_path, figures=True, drawn=frozenset({jobs[0][2]}))
+    assert kinds == []
+
+
+def _slow_finish(outcome):
+    time.sleep(0.5)
+    return None, outcome.name, None
+
+
+def test_the_side_worker_gives_back_what_it_has_not_started():
+    """Steps the side worker has not started when the steps end are taken back (the runner
+    post-processes them itself): collect() returns only those it ran, in the order sent."""
+    from hgvmodel.continuation import StepKind, StepOutcome, StepStatus
+    from hgvmodel.physics.planet import EARTH_THESIS
+    from hgvmodel.study.side_worker import SideWorker
+
+    if not parallel_module.can_fork():
+        pytest.skip("this machine cannot fork two workers")
+    side = SideWorker(_slow_finish, lambda outcome: None, ahead=False, draws=False)
+    names = [f"step {index}" for index in range(6)]
+    for index, name in enumerate(names):
+        outcome = StepOutcome(
+            index=index,
+            number=index,
+            name=name,
+            kind=StepKind.SKIPPED,
+            status=StepStatus.SKIPPED,
+            wall_time_s=0.0,
+            trajectory=None,
+            vehicle=HARV,
+            planet=EARTH_THESIS,
+        )
+        side.submit(outcome)
+    try:
+        finished, drawn = side.collect()
+    finally:
+        side.close()
+    assert list(finished) == names[: len(finished)] and len(finished) <= 2
+    assert all(done == (None, name, None) for name, done in finished.items())
+    assert drawn == set()

@@ -142,3 +142,46 @@ def test_failing_or_unrun_waiting_work_changes_nothing(tmp_path, monkeypatch):
     with parallel.while_waiting(lambda: calls.append(1)):
         assert parallel.map_in_pool(_sleep_then_mark, items) == [0, 1, 2]
     assert calls == [] and parallel._WAITING_WORK == []
+
+
+def test_the_waiting_work_runs_a_piece_at_a_time_while_tasks_remain(tmp_path):
+    """A piece of waiting work starts only while a task still runs: what is left when the
+    pool's tasks have ended waits for the block's next pool."""
+    import time
+
+    if parallel.fork_pool() is None:
+        pytest.skip("this machine cannot fork two workers")
+    folder, calls = str(tmp_path), []
+
+    def first():
+        calls.append("first")
+        deadline = time.monotonic() + 30
+        while not (tmp_path / "1.done").exists() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        time.sleep(0.5)  # the long task has ended, its result is back
+
+    with parallel.while_waiting(first, lambda: calls.append("second")):
+        results = parallel.map_in_pool(_sleep_then_mark, [(folder, 0, 0.0), (folder, 1, 1.0)])
+        assert results == [0, 1] and calls == ["first"]
+        parallel.map_in_pool(_sleep_then_mark, [(folder, 2, 0.0), (folder, 3, 1.0)])
+        assert calls == ["first", "second"]
+
+
+def _frozen_objects(_):
+    import gc
+
+    return gc.get_freeze_count()
+
+
+def test_forked_workers_keep_the_collector_off_the_inherited_heap():
+    """A worker's garbage collector skips the objects it inherited (gc.freeze): its full
+    collections would scan them all and write to the pages fork shares; this process's
+    collector is left as it was."""
+    import gc
+
+    if parallel.fork_pool() is None:
+        pytest.skip("this machine cannot fork two workers")
+    before = gc.get_freeze_count()
+    counts = parallel.map_in_pool(_frozen_objects, [0, 1, 2])
+    assert all(count > max(before, 10_000) for count in counts)
+    assert gc.get_freeze_count() == before
