@@ -164,8 +164,10 @@ def verification_figure_jobs(
     jobs = []
     for outcome in result.outcomes:
         check = result.verifications.get(outcome.name)
+        if check is None:
+            continue
         target = verification_target(result.study, outcome, folder)
-        if check is not None and target is not None and target[0] not in drawn:
+        if target is not None and target[0] not in drawn:
             jobs.append((outcome.trajectory, check.propagated, *target))
     return jobs
 
