@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 
 import pytest
 
@@ -185,3 +186,45 @@ def test_forked_workers_keep_the_collector_off_the_inherited_heap():
     counts = parallel.map_in_pool(_frozen_objects, [0, 1, 2])
     assert all(count > max(before, 10_000) for count in counts)
     assert gc.get_freeze_count() == before
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the parent-death signal")
+def test_a_run_killed_outright_takes_its_workers_with_it(tmp_path):
+    """SIGKILL leaves a process no clean-up: its forked workers, idle on their task queue,
+    would wait for ever; the kernel kills them with it."""
+    import signal
+    import subprocess
+    import time
+
+    if not parallel.can_fork():
+        pytest.skip("this machine cannot fork two workers")
+    script = (
+        "import os, sys, time\n"
+        "from hgvmodel.study import parallel\n"
+        "pool = parallel.fork_pool(workers=2, preload=int)\n"
+        "pids = set()\n"
+        "while len(pids) < 2:\n"
+        "    pids = {f.result() for f in [pool.submit(os.getpid) for _ in range(8)]}\n"
+        "print(*pids, flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    run = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    try:
+        workers = [int(pid) for pid in run.stdout.readline().split()]
+        assert len(workers) == 2 and all(_alive(pid) for pid in workers)
+    finally:
+        run.send_signal(signal.SIGKILL)
+        run.wait()
+    deadline = time.monotonic() + 10
+    while any(_alive(pid) for pid in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not any(_alive(pid) for pid in workers)
+
+
+def _alive(pid: int) -> bool:
+    """Whether ``pid`` runs (a zombie, killed but not yet reaped by init, does not)."""
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False

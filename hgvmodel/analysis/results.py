@@ -32,7 +32,7 @@ from hgvmodel.physics.planet import Planet
 from hgvmodel.physics.thermal import radiative_equilibrium_temperature
 from hgvmodel.physics.vehicle import Vehicle
 from hgvmodel.trajectory import PhasedTrajectory, Trajectory
-from hgvmodel.transcription.collocation import cumulative_integral
+from hgvmodel.transcription.collocation import cumulative_integrals
 from hgvmodel.units import DEG_PER_RAD
 
 if TYPE_CHECKING:
@@ -112,37 +112,37 @@ def trajectory_frame(trajectory: Trajectory, vehicle: Vehicle, planet: Planet) -
     density = planet.atmosphere.density(states["altitude"])
     forces = aerodynamic_forces(state, control, vehicle, planet)
     terms = speed_rate_terms(state, control, vehicle, planet)
-    frame = pd.DataFrame(
-        {
-            "time_s": trajectory.time,
-            "altitude_km": states["altitude"] / 1e3,
-            "longitude_deg": states["longitude"] * DEG_PER_RAD,
-            "latitude_deg": states["latitude"] * DEG_PER_RAD,
-            "speed_km_s": states["speed"] / 1e3,
-            "flight_path_angle_deg": states["flight_path_angle"] * DEG_PER_RAD,
-            "heading_deg": states["heading"] * DEG_PER_RAD,
-            "bank_deg": controls["bank"] * DEG_PER_RAD,
-            "angle_of_attack_deg": controls["angle_of_attack"] * DEG_PER_RAD,
-            **{
-                f"{rate_name(name)}_deg_s": controls[rate_name(name)] * DEG_PER_RAD
-                for name in trajectory.rate_controlled
-            },
-            "density_kg_m3": density,
-            "dynamic_pressure_kPa": dynamic_pressure(state, planet) / 1e3,
-            "v2rho_kg_m_s2": states["speed"] ** 2 * density,
-            "normal_load_m_s2": np.hypot(forces.lift, forces.drag) / vehicle.mass_kg,
-            "drag_acceleration_m_s2": terms.drag,
-            "gravity_acceleration_m_s2": terms.gravity,
-        }
+    columns = {
+        "time_s": trajectory.time,
+        "altitude_km": states["altitude"] / 1e3,
+        "longitude_deg": states["longitude"] * DEG_PER_RAD,
+        "latitude_deg": states["latitude"] * DEG_PER_RAD,
+        "speed_km_s": states["speed"] / 1e3,
+        "flight_path_angle_deg": states["flight_path_angle"] * DEG_PER_RAD,
+        "heading_deg": states["heading"] * DEG_PER_RAD,
+        "bank_deg": controls["bank"] * DEG_PER_RAD,
+        "angle_of_attack_deg": controls["angle_of_attack"] * DEG_PER_RAD,
+        **{
+            f"{rate_name(name)}_deg_s": controls[rate_name(name)] * DEG_PER_RAD
+            for name in trajectory.rate_controlled
+        },
+        "density_kg_m3": density,
+        "dynamic_pressure_kPa": dynamic_pressure(state, planet) / 1e3,
+        "v2rho_kg_m_s2": states["speed"] ** 2 * density,
+        "normal_load_m_s2": np.hypot(forces.lift, forces.drag) / vehicle.mass_kg,
+        "drag_acceleration_m_s2": terms.drag,
+        "gravity_acceleration_m_s2": terms.gravity,
+    }
+    rates = heat_rates(trajectory, vehicle, planet)
+    loads = cumulative_integrals(
+        trajectory.time, list(rates.values()), trajectory.element_boundaries, trajectory.scheme
     )
-    for name, rate in heat_rates(trajectory, vehicle, planet).items():
-        load = cumulative_integral(
-            trajectory.time, rate, trajectory.element_boundaries, trajectory.scheme
-        )
-        frame[f"heat_rate_{name}_kW_m2"] = rate / 1e3
-        frame[f"heat_load_{name}_MJ_m2"] = load / 1e6
-        frame[f"wall_temperature_{name}_K"] = _equilibrium_temperature(rate)
-    return frame
+    heat = {}
+    for (name, rate), load in zip(rates.items(), loads, strict=True):
+        heat[f"heat_rate_{name}_kW_m2"] = rate / 1e3
+        heat[f"heat_load_{name}_MJ_m2"] = load / 1e6
+        heat[f"wall_temperature_{name}_K"] = _equilibrium_temperature(rate)
+    return pd.DataFrame({**columns, **heat})
 
 
 def _phased_frame(trajectory: PhasedTrajectory, vehicle, planet: Planet) -> pd.DataFrame:

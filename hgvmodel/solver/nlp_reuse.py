@@ -175,9 +175,12 @@ def _components(model) -> tuple[list, list]:
 
 
 def _constraint_bounds(constraints) -> np.ndarray:
+    """``(n, 2)`` Pyomo-level ``(lb, ub)`` of ``constraints``, +-inf where there is none
+    (one standardization per constraint: ``.lb`` and ``.ub`` would standardize it twice,
+    building ``lhs - rhs`` each time: 9.4 -> 6.8 ms per thesis Step-7 model)."""
     bounds = np.empty((len(constraints), 2))
     for row, constraint in enumerate(constraints):
-        low, high = constraint.lb, constraint.ub
+        low, _, high = constraint.to_bounded_expression(evaluate_bounds=True)
         bounds[row, 0] = -np.inf if low is None else float(low)
         bounds[row, 1] = np.inf if high is None else float(high)
     return bounds

@@ -12,7 +12,9 @@ it needs next), on the core that would otherwise idle.
 The workers ignore SIGINT and take SIGTERM's default (:func:`hgvmodel.interrupts.in_child`):
 a Ctrl-C reaches the whole process group, and the parent decides. When the parent's work
 with a pool ends in an exception -- an interrupt, a failed task -- it stops the workers at
-once (:func:`abandon`) instead of waiting for their tasks, so no worker outlives the run.
+once (:func:`abandon`) instead of waiting for their tasks, so no worker outlives the run;
+a run killed outright (SIGKILL) takes its workers with it on Linux (the kernel's
+parent-death signal), instead of leaving them waiting for tasks that never come.
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from __future__ import annotations
 import gc
 import multiprocessing
 import os
+import signal
+import sys
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from contextlib import contextmanager, suppress
@@ -60,14 +64,15 @@ def fork_pool(
         max_workers=count,
         mp_context=multiprocessing.get_context("fork"),
         initializer=_start_worker,
-        initargs=(preload,),
+        initargs=(preload, os.getpid()),
     )
     if preload is not None:
         pool.submit(int)  # a forked pool starts all of its workers with its first task
     return pool
 
 
-def _start_worker(preload: Callable[[], object] | None) -> None:
+def _start_worker(preload: Callable[[], object] | None, parent: int) -> None:
+    _die_with(parent)
     # the garbage collector leaves the forked heap alone: its full collections in a worker
     # scanned every object inherited from this process (~0.1-0.2 s each, measured in the
     # thesis' workers) and wrote to their pages, which fork shares until written
@@ -76,6 +81,20 @@ def _start_worker(preload: Callable[[], object] | None) -> None:
     _WAITING_WORK.clear()  # the waiting work is the forking process' own
     if preload is not None:
         preload()
+
+
+def _die_with(parent: int) -> None:
+    """On Linux, have the kernel kill this worker when ``parent``, which forked it, dies: a
+    run ended by SIGKILL (no clean-up possible) left its idle workers blocked on their task
+    queue for ever, each holding its share of the run's memory. Elsewhere nothing."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    set_parent_death_signal = 1  # PR_SET_PDEATHSIG, <linux/prctl.h>
+    ctypes.CDLL(None).prctl(set_parent_death_signal, signal.SIGKILL)
+    if os.getppid() != parent:  # it died before the request
+        os._exit(1)
 
 
 def abandon(pool: ProcessPoolExecutor) -> None:
