@@ -2,7 +2,9 @@
 
 The tasks, the longest first: the study's ``figures`` function (one task, when the study
 has no figure plan), the draft of a :class:`~hgvmodel.study.definition.TwoPartReport`, the
-verification figures (one task per step), then the study's
+verification figures (one task per step, but those the run drew already: the side
+worker's, see :mod:`~hgvmodel.study.side_worker`, and the ones drawn while the analyses'
+last task ran), then the study's
 :data:`~hgvmodel.study.definition.FigurePlan`, one task per entry. They run in one pool of
 forked workers, one per CPU (:func:`~hgvmodel.study.parallel.fork_pool`; in-process where
 it returns ``None``), so no process waits for another until the last tasks end; then, in
