@@ -254,3 +254,22 @@ def test_the_side_worker_gives_back_what_it_has_not_started():
     assert list(finished) == names[: len(finished)] and len(finished) <= 2
     assert all(done == (None, name, None) for name, done in finished.items())
     assert drawn == set()
+
+
+def test_the_collector_skips_the_settled_heap_during_the_analyses_only(tmp_path):
+    """Once the steps are solved, what is alive is frozen for the garbage collector during
+    the analyses and the figures (their full collections scanned it all again), and
+    unfrozen when the run ends: nothing stays exempt from collection."""
+    import gc
+
+    seen = []
+
+    def analysis(_result):
+        seen.append(gc.get_freeze_count())
+        return {}
+
+    before = gc.get_freeze_count()
+    study = Study(name="frozen", description="a propagation", steps=(GUESS,), analyses=(analysis,))
+    run_study(study, tmp_path, progress=None)
+    assert seen and seen[0] > before + 10_000
+    assert gc.get_freeze_count() == before

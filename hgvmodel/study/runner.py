@@ -15,9 +15,11 @@ Output layout of ``run_study(study, out)``::
 
 from __future__ import annotations
 
+import gc
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
@@ -162,23 +164,38 @@ def _run(
         atomic_write_json(
             out / "manifest.json", manifest(result, steps, figures, max_solve_seconds, checksums)
         )
-    if steps is None and study.analyses:  # analyses need the whole study
-        analysed = time.perf_counter()
-        keys = [manager.keys.get(step.name, "") for step in selected]
-        # as an analysis' last task runs: matplotlib imported, verification figures drawn
-        with while_waiting(*(_early_drawing(result, out, drawn) if figures and out else [])):
-            _run_analyses(result, out, keys, fresh=fresh, progress=progress)
-        result.timings["analyses_s"] = time.perf_counter() - analysed
+    with _settled_heap():
+        if steps is None and study.analyses:  # analyses need the whole study
+            analysed = time.perf_counter()
+            keys = [manager.keys.get(step.name, "") for step in selected]
+            # as an analysis' last task runs: matplotlib imported, verification figures drawn
+            with while_waiting(*(_early_drawing(result, out, drawn) if figures and out else [])):
+                _run_analyses(result, out, keys, fresh=fresh, progress=progress)
+            result.timings["analyses_s"] = time.perf_counter() - analysed
+            if out is not None:
+                checksums.update(_table_checksums(out, result.tables))
         if out is not None:
-            checksums.update(_table_checksums(out, result.tables))
-    if out is not None:
-        write_products(result, out, figures=figures, drawn=frozenset(drawn))
+            write_products(result, out, figures=figures, drawn=frozenset(drawn))
     result.timings["total_s"] = time.perf_counter() - started
     if out is not None:
         atomic_write_json(
             out / "manifest.json", manifest(result, steps, figures, max_solve_seconds, checksums)
         )
     return result
+
+
+@contextmanager
+def _settled_heap() -> Iterator[None]:
+    """Inside, the garbage collector skips what is alive on entry (``gc.freeze``; unfrozen
+    on exit, so that it is collected as usual afterwards): once the steps are solved, this
+    process's full collections during the analyses and figures scanned every object of the
+    imported libraries and the results again (0.09-0.11 s each, measured in the thesis
+    study), on the run's critical path."""
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
 
 
 def _table_checksums(out: Path, tables: dict) -> dict[str, str]:
