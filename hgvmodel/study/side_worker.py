@@ -7,8 +7,8 @@ integrators, pandas and, when it will draw, matplotlib while the steps solve); e
 recorded while more follow is sent to it as it is recorded, its outcome without the Pyomo
 model: the worker post-processes it (the runner's ``finish``: the re-propagation check and
 the trajectory table) and draws its verification figure, if the study draws one for it,
-while this process solves the next step. The last step, with nothing left to overlap, is
-post-processed as before (its check on this worker, its table here).
+while this process solves the next step. A serial run's last step, with nothing left to
+overlap, is post-processed as before (its check on this worker, its table here).
 
 :meth:`SideWorker.collect` takes back, once the steps end, what the worker has not started
 (it is post-processed as the last step is, and its figure drawn with the others), waits for
