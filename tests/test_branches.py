@@ -232,7 +232,7 @@ def test_the_side_worker_gives_back_what_it_has_not_started():
 
     if not parallel_module.can_fork():
         pytest.skip("this machine cannot fork two workers")
-    side = SideWorker(_slow_finish, lambda outcome: None, ahead=False, draws=False)
+    side = SideWorker(_slow_finish, None, ahead=False)
     names = [f"step {index}" for index in range(6)]
     for index, name in enumerate(names):
         outcome = StepOutcome(

@@ -137,12 +137,11 @@ def trajectory_frame(trajectory: Trajectory, vehicle: Vehicle, planet: Planet) -
     loads = cumulative_integrals(
         trajectory.time, list(rates.values()), trajectory.element_boundaries, trajectory.scheme
     )
-    heat = {}
     for (name, rate), load in zip(rates.items(), loads, strict=True):
-        heat[f"heat_rate_{name}_kW_m2"] = rate / 1e3
-        heat[f"heat_load_{name}_MJ_m2"] = load / 1e6
-        heat[f"wall_temperature_{name}_K"] = _equilibrium_temperature(rate)
-    return pd.DataFrame({**columns, **heat})
+        columns[f"heat_rate_{name}_kW_m2"] = rate / 1e3
+        columns[f"heat_load_{name}_MJ_m2"] = load / 1e6
+        columns[f"wall_temperature_{name}_K"] = _equilibrium_temperature(rate)
+    return pd.DataFrame(columns)
 
 
 def _phased_frame(trajectory: PhasedTrajectory, vehicle, planet: Planet) -> pd.DataFrame:

@@ -41,6 +41,12 @@ if TYPE_CHECKING:
     import pandas as pd
 
 
+def load_pandas() -> None:
+    """Import what the summary and the trajectory tables are built with (e.g. in a worker
+    that will build them, while others solve)."""
+    import pandas  # noqa: F401
+
+
 def write_table(path: Path, frame: pd.DataFrame) -> str:
     """``frame`` as CSV at ``path`` (atomically); the SHA-256 of what was written."""
     return write_encoded(path, csv_bytes(frame))

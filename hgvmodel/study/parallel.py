@@ -155,14 +155,12 @@ def _wait_working(futures: list, workers: int) -> None:
     task has ended."""
     pending = set(futures)
     while pending and _WAITING_WORK:
-        done, pending = wait(pending, return_when=FIRST_COMPLETED)
+        if len(pending) < workers:  # a core is free: one piece of work, then look again
+            with suppress(Exception):  # for later: see while_waiting
+                _WAITING_WORK.pop(0)()
+            done = {future for future in pending if future.done()}
+            pending -= done
+        else:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
         for future in done:
             future.result()
-        while pending and _WAITING_WORK and len(pending) < workers:
-            work = _WAITING_WORK.pop(0)
-            with suppress(Exception):  # for later: see while_waiting
-                work()
-            done = {future for future in pending if future.done()}
-            for future in done:
-                future.result()
-            pending -= done

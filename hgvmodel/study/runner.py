@@ -43,6 +43,7 @@ from hgvmodel.study.definition import Study, StudyResult, select_steps
 from hgvmodel.study.lock import FolderLock
 from hgvmodel.study.outputs import (
     load_analyses,
+    load_pandas,
     manifest,
     merged_summary,
     recorded_checksum,
@@ -111,8 +112,9 @@ def _solve_steps(
 ) -> tuple[StudyResult, dict[str, bytes], set[Path], float]:
     """Run and post-process the steps: ``(result, {name: trajectory CSV} encoded already,
     verification figures written, time.perf_counter() when the steps were solved)``."""
+    steps = list(selected)
     finish = partial(_finish_outcome, encode=out is not None)  # CSVs only to be written
-    side = _side_worker(study, list(selected), finish, out / "figures" if figures and out else None)
+    side = _side_worker(study, steps, finish, out / "figures" if figures and out else None)
     drawn: set[Path] = set()
     try:
         # independent chains on both cores, each step post-processed where it ran (the steps
@@ -120,7 +122,7 @@ def _solve_steps(
         # the steps the workers return) is imported as the last chain runs
         with while_waiting(load_pandas):
             outcomes, finished = run_steps(
-                manager, list(selected), finish=finish, ahead=side.submit if side else None
+                manager, steps, finish=finish, ahead=side.submit if side else None
             )
         solved = time.perf_counter()
         if side is not None:
@@ -233,15 +235,11 @@ def _side_worker(
         return None
     # steps post-processed ahead: the trunk's before the chains, a serial run's but the last
     ahead = runs_chains(steps) or len(steps) > 1
-    target = _no_figure
+    target = None
     if figures is not None:
         target = partial(verification_target, study, folder=figures / "verification")
-    side = SideWorker(finish, target, ahead=ahead, draws=figures is not None)
+    side = SideWorker(finish, target, ahead=ahead)
     return side if side.running else None
-
-
-def _no_figure(_outcome: StepOutcome) -> None:
-    return None
 
 
 def _early_drawing(result: StudyResult, out: Path, drawn: set[Path]) -> list[Callable]:
@@ -320,11 +318,6 @@ def _finish_outcome(outcome: StepOutcome, encode: bool = True) -> tuple:
     frame = _frame(outcome)
     table = csv_bytes(frame) if encode and frame is not None else None
     return (_verify_step(arguments) if arguments else None), frame, table
-
-
-def load_pandas() -> None:
-    """Import what the summary and the trajectory tables are built with."""
-    import pandas  # noqa: F401
 
 
 def _frame(outcome: StepOutcome):

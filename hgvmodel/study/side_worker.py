@@ -32,6 +32,8 @@ import cloudpickle
 
 from hgvmodel.analysis.verification import load_integrators
 from hgvmodel.continuation import StepOutcome
+from hgvmodel.study import products
+from hgvmodel.study.outputs import load_pandas
 from hgvmodel.study.parallel import abandon, fork_pool
 
 #: ``(verification or None, trajectory table or None, its CSV or None)`` of a step.
@@ -43,20 +45,20 @@ class SideWorker:
 
     ``finish(outcome)`` post-processes a step (picklable: it is sent with the outcome);
     ``figure_target(outcome)`` is ``(path, title)`` of the step's verification figure, or
-    None when no figure is drawn for it.
+    None when no figure is drawn for it (``figure_target=None``: no figures at all).
     """
 
     def __init__(
         self,
         finish: Callable[[StepOutcome], Finished],
-        figure_target: Callable[[StepOutcome], tuple[Path, str] | None],
+        figure_target: Callable[[StepOutcome], tuple[Path, str] | None] | None,
         *,
         ahead: bool,
-        draws: bool,
     ):
         """``ahead``: steps will be sent before the last one (its worker then imports pandas
-        too, and matplotlib if it ``draws``: else it only checks the last step)."""
-        self.pool = fork_pool(workers=1, preload=partial(_preload, ahead, ahead and draws))
+        too, and matplotlib if it draws figures: else it only checks the last step)."""
+        draws = ahead and figure_target is not None
+        self.pool = fork_pool(workers=1, preload=partial(_preload, ahead, draws))
         self._finish, self._figure_target = finish, figure_target
         self._futures: dict[str, Future] = {}
 
@@ -67,9 +69,8 @@ class SideWorker:
 
     def submit(self, outcome: StepOutcome) -> None:
         """Post-process ``outcome`` on the worker (and draw its verification figure)."""
-        payload = cloudpickle.dumps(
-            (self._finish, replace(outcome, model=None), self._figure_target(outcome))
-        )
+        target = self._figure_target(outcome) if self._figure_target is not None else None
+        payload = cloudpickle.dumps((self._finish, replace(outcome, model=None), target))
         self._futures[outcome.name] = self.pool.submit(_post_process, payload)
 
     def collect(self) -> tuple[dict[str, Finished], set[Path]]:
@@ -102,21 +103,17 @@ class SideWorker:
 def _preload(tables: bool, figures: bool) -> None:
     load_integrators()
     if tables:
-        import pandas  # noqa: F401
+        load_pandas()
     if figures:
-        from hgvmodel.study.products import load_matplotlib
-
-        load_matplotlib()
+        products.load_matplotlib()
 
 
 def _post_process(payload: bytes) -> tuple[Finished, Path | None]:
     """In the worker: ``(finish(outcome), the verification figure drawn or None)``."""
-    from hgvmodel.study.products import draw_verification
-
     finish, outcome, target = cloudpickle.loads(payload)
     done = finish(outcome)
     check = done[0]
     if target is None or check is None:
         return done, None
     path, title = target
-    return done, draw_verification(outcome.trajectory, check.propagated, path, title)
+    return done, products.draw_verification(outcome.trajectory, check.propagated, path, title)
