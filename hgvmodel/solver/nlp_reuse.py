@@ -16,6 +16,7 @@ solve's result does not depend on the solves before it on the same NLP.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 
@@ -59,10 +60,9 @@ def nlp_for(model):
             record.nlp.set_obj_factor(1.0)
             return reused, record, True
     from pyomo.common.gc_manager import PauseGC
-    from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
 
     with PauseGC():  # as build_model: the collector would walk every live model
-        nlp = PyomoNLP(model)
+        nlp = nlp_class()(model)
     variables, constraints = nlp.get_pyomo_variables(), nlp.get_pyomo_constraints()
     variable_index = {id(v): i for i, v in enumerate(all_variables)}
     constraint_index = {id(c): i for i, c in enumerate(all_constraints)}
@@ -79,6 +79,20 @@ def nlp_for(model):
     )
     setattr(model, _RECORD, record)
     return nlp, record, False
+
+
+@cache
+def nlp_class():
+    """PyNumero's ``PyomoNLP`` with the NL file written by :mod:`.nl_writer` (template copies
+    compiled once; the same file), or ``PyomoNLP`` itself where this Pyomo lacks the internals
+    that module uses."""
+    try:
+        from hgvmodel.solver.nl_writer import TemplatedNLP
+    except (ImportError, AttributeError):
+        from pyomo.contrib.pynumero.interfaces.pyomo_nlp import PyomoNLP
+
+        return PyomoNLP
+    return TemplatedNLP
 
 
 def structure_signature(model, variables: list, constraints: list) -> tuple:

@@ -27,6 +27,7 @@ from hgvmodel.physics.mathns import PYOMO
 from hgvmodel.problem import GlideProblem
 from hgvmodel.transcription.collocation import ElementIndex, collocation_times, element_quadrature
 from hgvmodel.transcription.shared import shared_models, wants_sharing
+from hgvmodel.transcription.templates import ExpressionTemplate, NotTemplatable
 
 #: The model's time unit [s]: ``final_time`` is in ks.
 TIME_UNIT_S = 1.0e3
@@ -67,6 +68,8 @@ class TranscriptionContext:
     _heating: dict = field(default_factory=dict, init=False, repr=False)  # see heating_model()
     _states: dict | None = field(default=None, init=False, repr=False)  # see state()
     _models: tuple | None = field(default=None, init=False, repr=False)  # see vehicle, planet
+    _template: object = field(default=None, init=False, repr=False)  # see _rate_template()
+    _rate_template_made: bool = field(default=False, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if wants_sharing(self.problem):
@@ -132,12 +135,45 @@ class TranscriptionContext:
 
     def rates(self, point) -> State:
         """The equations of motion at normalized time ``point`` [SI per second], built once per
-        point and shared by the six ODE rows."""
+        point and shared by the six ODE rows: copies of one :class:`.ExpressionTemplate` (the
+        same tree at every point), unless the problem shares subexpressions between nodes
+        (:mod:`.shared`), which are named per node and built at each."""
         if point not in self._rates:
-            self._rates[point] = state_derivatives(
-                self.state(point), self.controls(point), self.vehicle, self.planet, xp=PYOMO
-            )
+            template = self._rate_template()
+            if template is None:
+                self._rates[point] = state_derivatives(
+                    self.state(point), self.controls(point), self.vehicle, self.planet, xp=PYOMO
+                )
+            else:
+                model = self.model
+                variables = [getattr(model, name)[point] for name in STATE_NAMES]
+                variables.append(model.bank[point])
+                if template.count == 8:
+                    variables.append(model.angle_of_attack[point])
+                self._rates[point] = State(*template.instantiate(variables, model))
         return self._rates[point]
+
+    def _rate_template(self) -> ExpressionTemplate | None:
+        """The equations of motion on placeholders (the six states, bank, and angle of attack
+        if it is a variable), made once; None when they are built at each node."""
+        if self._rate_template_made:
+            return self._template
+        self._rate_template_made = True
+        if self._states is None:
+            has_alpha = hasattr(self.model, "angle_of_attack")
+
+            def build(slots):
+                state = State(
+                    **{name: slots[i] * STATE_UNITS[name] for i, name in enumerate(STATE_NAMES)}
+                )
+                controls = Controls(bank=slots[6], angle_of_attack=slots[7] if has_alpha else 0.0)
+                return state_derivatives(state, controls, self.vehicle, self.planet, xp=PYOMO)
+
+            try:
+                self._template = ExpressionTemplate(8 if has_alpha else 7, build)
+            except NotTemplatable:
+                self._template = None
+        return self._template
 
     def controls(self, point) -> Controls:
         """The controls at normalized time ``point`` [rad]."""
