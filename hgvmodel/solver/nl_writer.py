@@ -188,7 +188,8 @@ class TemplatedNLWriter(pyomo_writer.NLWriter):
 
 class TemplatedNLP(PyomoNLP):
     """``PyomoNLP(model)`` with the NL file written by :class:`TemplatedNLWriter` (the
-    same file); the rest is PyomoNLP's constructor as Pyomo 6.8-6.11 has it."""
+    same file); the rest is PyomoNLP's constructor as Pyomo 6.11 has it (tests/test_nl_writer.py
+    compares the two NLPs)."""
 
     def __init__(self, pyomo_model):
         TempfileManager.push()

@@ -82,9 +82,10 @@ def _add_rate_rows(model, mesh: ElementIndex, name: str) -> None:
     pyo = pyomo_core()
 
     control, rate = model.component(name), model.component(rate_name(name))
+    slopes = mesh.slopes(control)
 
     def ode(_model, point):
-        slope = mesh.slope(control, point)
+        slope = slopes.get(point)
         if slope is None:
             return pyo.Constraint.Skip
         return slope == TIME_UNIT_S * model.final_time * rate[point]

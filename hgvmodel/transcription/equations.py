@@ -51,11 +51,11 @@ def _add_ode_rows(context: TranscriptionContext, mesh: ElementIndex, name: str) 
     pyo = pyomo_core()
 
     model = context.model
-    state = getattr(model, name)
+    slopes = mesh.slopes(getattr(model, name))
     factor = TIME_UNIT_S / STATE_UNITS[name]
 
     def ode(_model, point):
-        slope = mesh.slope(state, point)
+        slope = slopes.get(point)
         if slope is None:
             return pyo.Constraint.Skip
         return slope == factor * model.final_time * getattr(context.rates(point), name)

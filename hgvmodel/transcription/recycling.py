@@ -8,8 +8,9 @@ only in its *state* -- variable values, bounds, fixed flags and domains, mutable
 values, the active flags of components, blocks, constraints and objectives, objective senses,
 and the block attributes that are not components (``hgv_problem``, the NLP record of
 :mod:`hgvmodel.solver.nlp_reuse`: shared by clones) -- never in its components, index sets
-or expressions. So two models of one lineage differ only in state, and :func:`copy_state`,
-which copies exactly that state, makes ``target`` what ``source.clone()`` would be: the
+or expressions (nor in the list of template copies, :mod:`.templates`, which names them).
+So two models of one lineage differ only in state, and :func:`copy_state`, which copies
+exactly that state, makes ``target`` what ``source.clone()`` would be: the
 same NL file, hence the same IPOPT iterates. ``tests/test_recycling.py`` checks both.
 
 :func:`copy_state` refuses (returns False, ``target`` then unusable) whatever it cannot copy
@@ -25,6 +26,7 @@ import enum
 from functools import cache
 
 from hgvmodel.lean_imports import pyomo_core
+from hgvmodel.transcription.templates import INSTANCES
 
 _LINEAGE = "_hgv_lineage"
 
@@ -122,6 +124,10 @@ def _copy_attributes(source, target) -> bool:
         }
 
     wanted, present = plain(source), plain(target)
+    # the list of template copies is structure, like the expressions it names: each model
+    # of a lineage has its own (a clone deep-copies it), naming its own expressions
+    wanted.pop(INSTANCES, None)
+    present.pop(INSTANCES, None)
     for name in present.keys() - wanted.keys():
         delattr(target, name)
     for name, value in wanted.items():
