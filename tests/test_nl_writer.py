@@ -156,7 +156,7 @@ def test_the_templated_rates_are_the_rates_built_at_each_node(tmp_path, monkeypa
 
     problem = _thesis(4)
     templated = build_model(problem)
-    monkeypatch.setattr(TranscriptionContext, "_rate_template", lambda self: None)
+    monkeypatch.setattr(TranscriptionContext, "_rate_template", property(lambda self: None))
     direct = build_model(problem)
     from hgvmodel.transcription.templates import instances
 

@@ -8,6 +8,7 @@ so everything it gives is SI.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -54,6 +55,18 @@ def decision_controls(problem: GlideProblem) -> tuple[str, ...]:
     return tuple(rate_name(name) if name in states else name for name in control_names(problem))
 
 
+def _si_state(states) -> State:
+    """The state [SI] from the model's scaled state values (in :data:`STATE_NAMES` order)."""
+    return State(
+        **{name: v * STATE_UNITS[name] for name, v in zip(STATE_NAMES, states, strict=True)}
+    )
+
+
+def _controls(bank, angle_of_attack=0.0) -> Controls:
+    """The controls [rad]: a model without an angle-of-attack variable flies at 0."""
+    return Controls(bank=bank, angle_of_attack=angle_of_attack)
+
+
 @dataclass
 class TranscriptionContext:
     """The transcription's :class:`~hgvmodel.plugin_api.ModelContext`: what objective plugins,
@@ -68,8 +81,6 @@ class TranscriptionContext:
     _heating: dict = field(default_factory=dict, init=False, repr=False)  # see heating_model()
     _states: dict | None = field(default=None, init=False, repr=False)  # see state()
     _models: tuple | None = field(default=None, init=False, repr=False)  # see vehicle, planet
-    _template: object = field(default=None, init=False, repr=False)  # see _rate_template()
-    _rate_template_made: bool = field(default=False, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if wants_sharing(self.problem):
@@ -99,9 +110,7 @@ class TranscriptionContext:
         """The state at normalized time ``point`` [SI]."""
         if self._states is not None and point in self._states:
             return self._states[point]
-        state = State(
-            **{name: getattr(self.model, name)[point] * STATE_UNITS[name] for name in STATE_NAMES}
-        )
+        state = _si_state([getattr(self.model, name)[point] for name in STATE_NAMES])
         if self._states is not None:
             self._states[point] = state
         return state
@@ -139,47 +148,48 @@ class TranscriptionContext:
         same tree at every point), unless the problem shares subexpressions between nodes
         (:mod:`.shared`), which are named per node and built at each."""
         if point not in self._rates:
-            template = self._rate_template()
+            template = self._rate_template
             if template is None:
                 self._rates[point] = state_derivatives(
                     self.state(point), self.controls(point), self.vehicle, self.planet, xp=PYOMO
                 )
             else:
-                model = self.model
-                variables = [getattr(model, name)[point] for name in STATE_NAMES]
-                variables.append(model.bank[point])
-                if template.count == 8:
-                    variables.append(model.angle_of_attack[point])
-                self._rates[point] = State(*template.instantiate(variables, model))
+                copies = template.instantiate(self._node_variables(point), self.model)
+                self._rates[point] = State(*copies)
         return self._rates[point]
 
+    @cached_property
     def _rate_template(self) -> ExpressionTemplate | None:
-        """The equations of motion on placeholders (the six states, bank, and angle of attack
-        if it is a variable), made once; None when they are built at each node."""
-        if self._rate_template_made:
-            return self._template
-        self._rate_template_made = True
-        if self._states is None:
-            has_alpha = hasattr(self.model, "angle_of_attack")
+        """The equations of motion on placeholders for :meth:`_node_variables`; None when
+        they are built at each node."""
+        if self._states is not None:
+            return None
 
-            def build(slots):
-                state = State(
-                    **{name: slots[i] * STATE_UNITS[name] for i, name in enumerate(STATE_NAMES)}
-                )
-                controls = Controls(bank=slots[6], angle_of_attack=slots[7] if has_alpha else 0.0)
-                return state_derivatives(state, controls, self.vehicle, self.planet, xp=PYOMO)
+        def build(placeholders):
+            state = _si_state(placeholders[: len(STATE_NAMES)])
+            controls = _controls(*placeholders[len(STATE_NAMES) :])
+            return state_derivatives(state, controls, self.vehicle, self.planet, xp=PYOMO)
 
-            try:
-                self._template = ExpressionTemplate(8 if has_alpha else 7, build)
-            except NotTemplatable:
-                self._template = None
-        return self._template
+        try:
+            return ExpressionTemplate(len(self._node_variables(self.model.tau.first())), build)
+        except NotTemplatable:
+            return None
+
+    def _node_variables(self, point) -> list:
+        """The variables at ``point`` the equations of motion read: the six states, bank,
+        and the angle of attack if it is a variable."""
+        model = self.model
+        variables = [getattr(model, name)[point] for name in STATE_NAMES]
+        variables.append(model.bank[point])
+        if hasattr(model, "angle_of_attack"):
+            variables.append(model.angle_of_attack[point])
+        return variables
 
     def controls(self, point) -> Controls:
         """The controls at normalized time ``point`` [rad]."""
         model = self.model
-        alpha = model.angle_of_attack[point] if hasattr(model, "angle_of_attack") else 0.0
-        return Controls(bank=model.bank[point], angle_of_attack=alpha)
+        alpha = (model.angle_of_attack[point],) if hasattr(model, "angle_of_attack") else ()
+        return _controls(model.bank[point], *alpha)
 
     def initial(self, name: str):
         """State ``name`` at ``t = 0`` [SI]."""
