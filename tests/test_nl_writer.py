@@ -120,11 +120,13 @@ def test_the_file_is_pyomos_byte_for_byte(name, tmp_path, monkeypatch):
     from hgvmodel.transcription.templates import instances
 
     model = build_model(PROBLEMS[name]())
-    copies = len(instances(model))
-    assert copies, "the equations of motion are template copies"
-    # all but each root's first copy (and the copies at the final node, where the shuttle
-    # and the thesis fix states) are derived rather than walked
-    assert _assert_same_file(model, tmp_path, monkeypatch) >= 0.8 * copies
+    rows = [(key, variables) for _, key, variables in instances(model) if key[0] == "ode"]
+    assert rows, "the collocation rows and the equations of motion are template copies"
+    # every collocation row without a fixed variable (the shuttle and the thesis fix final
+    # states) is derived -- whole, or its equations of motion -- but the first of each state
+    free = [key for key, variables in rows if not any(v.fixed for v in variables)]
+    first_of_each_state = len({key[:3] for key in free})
+    assert _assert_same_file(model, tmp_path, monkeypatch) >= len(free) - first_of_each_state
 
 
 def test_copies_with_fixed_variables_and_clones_are_written_as_pyomo_does(tmp_path, monkeypatch):
@@ -156,7 +158,7 @@ def test_the_templated_rates_are_the_rates_built_at_each_node(tmp_path, monkeypa
 
     problem = _thesis(4)
     templated = build_model(problem)
-    monkeypatch.setattr(TranscriptionContext, "_rate_template", property(lambda self: None))
+    monkeypatch.setattr(TranscriptionContext, "rate_template", property(lambda self: None))
     direct = build_model(problem)
     from hgvmodel.transcription.templates import instances
 

@@ -48,14 +48,33 @@ class TemplatedVisitor(ampl.AMPLRepnVisitor):
         # the debug ("symbolic labels") format writes names into the fragments
         plain = self.Result is ampl.AMPLRepn
         self._copies = {id(root): (key, vs) for root, key, vs in listed} if plain else {}
-        self._compiled = {}  # template key -> _Compiled, or None: walk every copy
+        self._compiled = {}  # template key -> _Compiled (None: walk every copy), subtrees
+        self._finals = {}  # the same for whole expressions (constraint bodies): final results
 
     def walk_expression(self, expr):
+        """The writer's call for one constraint or objective, ``(body, component, index,
+        scaling)``: a listed body (a template copy) derived from the first of its template
+        when that can be done, else walked."""
+        copy = self._copies.get(id(expr[0])) if expr[3] == 1 else None
+        if copy is None:
+            return self._walk_expression(expr, self._walk)
+        key, variables = copy
+        if key in self._finals:
+            compiled = self._finals[key]
+            result = None if compiled is None else compiled.result(self, variables)
+            return self._walk_expression(expr, self._walk_node) if result is None else result[1]
+        if any(getattr(v, "fixed", True) for v in variables):
+            return self._walk_expression(expr, self._walk_node)
+        result = self._walk_expression(expr, self._walk_node)
+        self._finals[key] = _compile((_GENERAL, result), variables)
+        return result
+
+    def _walk_expression(self, expr, walk_root):
         walk, root = self.initializeWalker(expr)
         if not walk:
             return root
         try:
-            return self.finalizeResult(self._walk(root))
+            return self.finalizeResult(walk_root(root))
         except RecursionError:  # a very deep tree: Pyomo's walker copes with any depth
             return super().walk_expression(expr)
 

@@ -148,19 +148,19 @@ class TranscriptionContext:
         same tree at every point), unless the problem shares subexpressions between nodes
         (:mod:`.shared`), which are named per node and built at each."""
         if point not in self._rates:
-            template = self._rate_template
+            template = self.rate_template
             if template is None:
                 self._rates[point] = state_derivatives(
                     self.state(point), self.controls(point), self.vehicle, self.planet, xp=PYOMO
                 )
             else:
-                copies = template.instantiate(self._node_variables(point), self.model)
+                copies = template.instantiate(self.node_variables(point), self.model)
                 self._rates[point] = State(*copies)
         return self._rates[point]
 
     @cached_property
-    def _rate_template(self) -> ExpressionTemplate | None:
-        """The equations of motion on placeholders for :meth:`_node_variables`; None when
+    def rate_template(self) -> ExpressionTemplate | None:
+        """The equations of motion on placeholders for :meth:`node_variables`; None when
         they are built at each node."""
         if self._states is not None:
             return None
@@ -171,11 +171,11 @@ class TranscriptionContext:
             return state_derivatives(state, controls, self.vehicle, self.planet, xp=PYOMO)
 
         try:
-            return ExpressionTemplate(len(self._node_variables(self.model.tau.first())), build)
+            return ExpressionTemplate(len(self.node_variables(self.model.tau.first())), build)
         except NotTemplatable:
             return None
 
-    def _node_variables(self, point) -> list:
+    def node_variables(self, point) -> list:
         """The variables at ``point`` the equations of motion read: the six states, bank,
         and the angle of attack if it is a variable."""
         model = self.model

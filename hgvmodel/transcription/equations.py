@@ -16,6 +16,7 @@ from hgvmodel.transcription.context import (
     decision_controls,
     rate_controls,
 )
+from hgvmodel.transcription.templates import record
 
 
 def add_collocation_equations(context: TranscriptionContext) -> None:
@@ -47,18 +48,29 @@ def add_collocation_equations(context: TranscriptionContext) -> None:
 
 
 def _add_ode_rows(context: TranscriptionContext, mesh: ElementIndex, name: str) -> None:
-    """``ode_<name>``: the collocation equations of state ``name``."""
+    """``ode_<name>``: the collocation equations of state ``name``, written ``slope - t_f f
+    == 0`` (the body the NL writer would form from ``slope == t_f f``, built once). With the
+    equations of motion templated (:meth:`.TranscriptionContext.rate_template`), rows whose
+    slopes have equal coefficients are the same tree with other variables: each is listed as
+    a copy (:func:`.templates.record`) under the key of those coefficients."""
     pyo = pyomo_core()
 
     model = context.model
     slopes = mesh.slopes(getattr(model, name))
     factor = TIME_UNIT_S / STATE_UNITS[name]
+    template = context.rate_template
 
     def ode(_model, point):
         slope = slopes.get(point)
         if slope is None:
             return pyo.Constraint.Skip
-        return slope == factor * model.final_time * getattr(context.rates(point), name)
+        body = slope - factor * model.final_time * getattr(context.rates(point), name)
+        if template is not None:
+            terms = [term.args for term in slope.args]  # (coefficient, variable) each
+            key = ("ode", name, template.number, tuple(c for c, _ in terms))
+            variables = [v for _, v in terms] + [model.final_time]
+            record(model, body, key, variables + context.node_variables(point))
+        return body == 0
 
     setattr(model, f"ode_{name}", pyo.Constraint(model.tau, rule=ode))
 

@@ -71,14 +71,21 @@ class ExpressionTemplate:
             for root, position in zip(self.roots, self._root_positions, strict=True)
         )
         if model is not None:
-            listed = _instances(model)
             variables = tuple(variables)
             for index, (copy, position) in enumerate(
                 zip(copies, self._root_positions, strict=True)
             ):
                 if position is not None and position >= self.count:  # an expression copy
-                    listed.append((copy, (self.number, index), variables))
+                    record(model, copy, (self.number, index), variables)
         return copies
+
+
+def record(model, root, key, variables) -> None:
+    """List ``root`` on ``model`` as a copy of template ``key`` with ``variables``: every
+    root listed under one key must be the same tree with other variables in the same places
+    (``variables`` in the same order) and equal constants -- built by the same code from
+    equal constants, as :meth:`ExpressionTemplate.instantiate` builds its copies."""
+    _instances(model).append((root, key, tuple(variables)))
 
 
 def instances(model) -> list:
