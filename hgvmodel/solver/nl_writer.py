@@ -1,16 +1,19 @@
 """The model's NL file, written by Pyomo's NL writer with template copies compiled once.
 
 Pyomo's NL writer walks every constraint's expression tree (``AMPLRepnVisitor``); on the
-shuttle 50x3 that walk is ~90 of the ~110 ms the file takes, most of it spent in the
-equations of motion, which the transcription builds as copies of one template per model
-(:mod:`hgvmodel.transcription.templates`). :class:`TemplatedNLWriter` is Pyomo's writer with
-its visitor swapped for :class:`TemplatedVisitor`, which walks the first copy of each template
-root as Pyomo does, keeps what that walk produced (the compiled NL fragment with its variables
-replaced by their placeholder positions), and hands every later copy the same result with that
-copy's variables put back. Everything else -- other expressions, copies whose variables are
-fixed or not yet seen by the writer, roots whose compiled form holds named subexpressions --
-is walked by Pyomo's own handlers, in Pyomo's order, so the file is byte for byte the one
-Pyomo writes (tests/test_nl_writer.py compares them).
+shuttle 50x3 that walk was ~90 of the ~110 ms the file took, nearly all of it in the
+collocation rows and their equations of motion, which the transcription builds as copies of
+templates (:mod:`hgvmodel.transcription.templates`: one tree per state, other variables at
+each node). :class:`TemplatedNLWriter` is Pyomo's writer with its visitor swapped for
+:class:`TemplatedVisitor`, which walks the first copy of each template as Pyomo does, keeps
+what that walk produced (the compiled NL fragment, linear terms and constants, its variables
+replaced by their places), and hands every later copy the same result with that copy's
+variables put back: a listed constraint body gets the walk's final result, a listed subtree
+(the equations of motion inside a row walked) the result its parent's handler expects.
+Everything else -- other expressions, copies with a fixed variable or one not yet seen by the
+writer, templates whose compiled form holds named subexpressions -- is walked by Pyomo's own
+handlers in Pyomo's order, so the file is byte for byte the one Pyomo writes
+(``tests/test_nl_writer.py`` compares them).
 
 :class:`TemplatedNLP` is PyNumero's ``PyomoNLP`` with its NL file written so. Both rely on
 Pyomo internals (``pyomo.repn.ampl``, ``pyomo.repn.plugins.nl_writer._NLWriter_impl``, the

@@ -11,8 +11,10 @@ the NL file's cost).
 
 Each copy is listed in the model's :data:`INSTANCES` attribute as ``(root, key, variables)``:
 the copy's root expression, the template's key (the same for every copy of one root) and
-the node's variables in placeholder order. A clone of the model (``model.clone()``) copies
-the list with the model, so the clone's entries name the clone's expressions and variables.
+the node's variables in placeholder order. :func:`record` lists other copies built alike:
+the collocation rows (:mod:`.equations`), listed under the key of their slope coefficients.
+A clone of the model (``model.clone()``) copies the list with the model, so the clone's
+entries name the clone's expressions and variables.
 """
 
 from __future__ import annotations
