@@ -61,16 +61,11 @@ class TemplatedVisitor(ampl.AMPLRepnVisitor):
         copy = self._copies.get(id(expr[0])) if expr[3] == 1 else None
         if copy is None:
             return self._walk_expression(expr, self._walk)
-        key, variables = copy
-        if key in self._finals:
-            compiled = self._finals[key]
-            result = None if compiled is None else compiled.result(self, variables)
-            return self._walk_expression(expr, self._walk_node) if result is None else result[1]
-        if any(getattr(v, "fixed", True) for v in variables):
-            return self._walk_expression(expr, self._walk_node)
-        result = self._walk_expression(expr, self._walk_node)
-        self._finals[key] = _compile((_GENERAL, result), variables)
-        return result
+        return self._from_template(
+            self._finals,
+            *copy,
+            lambda: (_GENERAL, self._walk_expression(expr, self._walk_node)),
+        )[1]
 
     def _walk_expression(self, expr, walk_root):
         walk, root = self.initializeWalker(expr)
@@ -83,11 +78,9 @@ class TemplatedVisitor(ampl.AMPLRepnVisitor):
 
     def _walk(self, node):
         copy = self._copies.get(id(node))
-        if copy is not None:
-            result = self._copied(node, *copy)
-            if result is not None:
-                return result
-        return self._walk_node(node)
+        if copy is None:
+            return self._walk_node(node)
+        return self._from_template(self._compiled, *copy, lambda: self._walk_node(node))
 
     def _walk_node(self, node):
         """Pyomo's enterNode / beforeChild / exitNode for ``node``, recursively."""
@@ -106,15 +99,19 @@ class TemplatedVisitor(ampl.AMPLRepnVisitor):
             data.append(self._walk(child) if descend else result)
         return _operator_handles[node.__class__](self, node, *data)
 
-    def _copied(self, node, key, variables):
-        """The walk's result for a template copy, or None to walk it."""
-        if key in self._compiled:
-            compiled = self._compiled[key]
-            return None if compiled is None else compiled.result(self, variables)
+    def _from_template(self, compiled, key, variables, walk):
+        """``walk()``'s result for a template copy: derived from ``compiled[key]`` (the
+        first copy's, compiled when it was walked) if that can be done, else walked. A copy
+        with a fixed variable is walked (the variable folds into constants there) and not
+        compiled."""
+        if key in compiled:
+            template = compiled[key]
+            result = None if template is None else template.result(self, variables)
+            return walk() if result is None else result
         if any(getattr(v, "fixed", True) for v in variables):
-            return None  # a fixed variable folds into constants: not the template's tree
-        result = self._walk_node(node)
-        self._compiled[key] = _compile(result, variables)  # before a parent changes it
+            return walk()
+        result = walk()
+        compiled[key] = _compile(result, variables)  # before a parent changes it
         return result
 
 

@@ -81,6 +81,7 @@ class TranscriptionContext:
     _heating: dict = field(default_factory=dict, init=False, repr=False)  # see heating_model()
     _states: dict | None = field(default=None, init=False, repr=False)  # see state()
     _models: tuple | None = field(default=None, init=False, repr=False)  # see vehicle, planet
+    _node_variables: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
         if wants_sharing(self.problem):
@@ -175,14 +176,16 @@ class TranscriptionContext:
         except NotTemplatable:
             return None
 
-    def node_variables(self, point) -> list:
+    def node_variables(self, point) -> tuple:
         """The variables at ``point`` the equations of motion read: the six states, bank,
-        and the angle of attack if it is a variable."""
-        model = self.model
-        variables = [getattr(model, name)[point] for name in STATE_NAMES]
-        variables.append(model.bank[point])
-        if hasattr(model, "angle_of_attack"):
-            variables.append(model.angle_of_attack[point])
+        and the angle of attack if it is a variable (looked up once per point: the rates
+        and the six collocation rows of a point ask for them)."""
+        variables = self._node_variables.get(point)
+        if variables is None:
+            model = self.model
+            names = (*STATE_NAMES, "bank", "angle_of_attack")
+            variables = tuple(getattr(model, name)[point] for name in names if hasattr(model, name))
+            self._node_variables[point] = variables
         return variables
 
     def controls(self, point) -> Controls:

@@ -68,8 +68,8 @@ def _add_ode_rows(context: TranscriptionContext, mesh: ElementIndex, name: str) 
         if template is not None:
             terms = [term.args for term in slope.args]  # (coefficient, variable) each
             key = ("ode", name, template.number, tuple(c for c, _ in terms))
-            variables = [v for _, v in terms] + [model.final_time]
-            record(model, body, key, variables + context.node_variables(point))
+            variables = (*(v for _, v in terms), model.final_time, *context.node_variables(point))
+            record(model, body, key, variables)
         return body == 0
 
     setattr(model, f"ode_{name}", pyo.Constraint(model.tau, rule=ode))
