@@ -8,9 +8,9 @@ is loaded from it (nothing is solved; a missing or stale folder is computed firs
 
 * each figure's CPU time drawn in this process, one at a time (``time.process_time``), and
   the report's draft;
-* ``write_products`` as ``hgv study thesis`` runs it (one pool of forked workers for the
-  report's draft and every figure, :mod:`hgvmodel.study.products`): wall time, the CPU time
-  of this process and of its workers, and how many cores that kept busy (CPU / wall).
+* ``write_products`` as ``hgv study thesis`` runs it (the report's draft and every figure as
+  tasks of a local cluster of one worker per core, :mod:`hgvmodel.study.products`; the
+  cluster started before the timing): wall time and the CPU time of this process.
 
 A script of its own (not an item of ``run.py``): wall times on the shared 2-core machine vary
 by up to 2x, so compare two versions by running this script for each, interleaved.
@@ -25,11 +25,9 @@ import time
 from pathlib import Path
 
 
-def _cpu() -> tuple[float, float]:
-    own, workers = (
-        resource.getrusage(who) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)
-    )
-    return own.ru_utime + own.ru_stime, workers.ru_utime + workers.ru_stime
+def _cpu() -> float:
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    return own.ru_utime + own.ru_stime
 
 
 def main() -> None:
@@ -38,8 +36,6 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=3)
     arguments = parser.parse_args()
     from hgvmodel_studies import thesis
-    from hgvmodel_studies.thesis.figures import figure_plan
-    from hgvmodel_studies.thesis.report import report_draft
 
     from hgvmodel.study import products, run_study
 
@@ -48,34 +44,28 @@ def main() -> None:
     import matplotlib.backends.backend_agg  # noqa: F401 (as write_products does, before timing)
     import matplotlib.figure  # noqa: F401
 
+    from hgvmodel.execution import executor_for
+
     cpu: dict[str, list[float]] = {}
-    stages: list[tuple[float, float, float]] = []
-    for _ in range(arguments.rounds):
-        verification = products.verification_figure_jobs(result, out / "figures" / "verification")
-        draws = [
-            ("report draft", lambda: report_draft(result, out)),
-            *[
-                (f"verification {job[2].name}", lambda job=job: products.draw_verification(*job))
-                for job in verification
-            ],
-            *figure_plan(result, out / "figures"),
-        ]
-        for name, draw in draws:
-            started = time.process_time()
-            draw()
-            cpu.setdefault(name, []).append(time.process_time() - started)
-        started, (own, workers) = time.perf_counter(), _cpu()
-        products.write_products(result, out, figures=True)
-        own_after, workers_after = _cpu()
-        stages.append((time.perf_counter() - started, own_after - own, workers_after - workers))
+    stages: list[tuple[float, float]] = []
+    with executor_for() as executor:
+        for _ in range(arguments.rounds):
+            for product in products.product_list(result, out, figures=True):
+                started = time.process_time()
+                products.draw_product(result, product)
+                name = f"{product.kind} {product.name}"
+                cpu.setdefault(name, []).append(time.process_time() - started)
+            started, own = time.perf_counter(), _cpu()
+            products.write_products(result, out, figures=True, executor=executor)
+            stages.append((time.perf_counter() - started, _cpu() - own))
     print(f"CPU per figure, in-process, one at a time (median of {arguments.rounds}):")
     for name, values in cpu.items():
         print(f"  {statistics.median(values):6.3f} s  {name}")
     print(f"  {sum(statistics.median(v) for v in cpu.values()):6.3f} s  in all")
-    wall, own, workers = (statistics.median(column) for column in zip(*stages, strict=True))
+    wall, own = (statistics.median(column) for column in zip(*stages, strict=True))
     print(
-        f"write_products: wall {wall:.2f} s, CPU {own:.2f} s here + {workers:.2f} s in the "
-        f"workers, {(own + workers) / wall:.2f} cores busy (median of {arguments.rounds})"
+        f"write_products: wall {wall:.2f} s, CPU {own:.2f} s in this process "
+        f"({executor.describe()['workers']} workers; median of {arguments.rounds})"
     )
 
 

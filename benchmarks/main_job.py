@@ -1,6 +1,7 @@
-"""Item 8: the thesis main job as a whole process, analyses included (issue 14), on both cores
-and pinned to one CPU (the serial reference: one usable CPU forks no workers,
-``hgvmodel.study.parallel.usable_cpus``), with the two runs' results compared."""
+"""Item 8: the thesis main job as a whole process, analyses included, on the default local
+cluster and pinned to one CPU (the serial reference: with one usable CPU every task runs in
+the study's own process, ``hgvmodel.execution.usable_cpus``), with the two runs' results
+compared."""
 
 from __future__ import annotations
 
@@ -44,7 +45,7 @@ def item_main_job(report: Report, tmp: Path) -> None:
     require_success(serial, "hgv study thesis --fresh on one CPU")
     report.add(
         "8",
-        "the same pinned to one CPU (serial: no forked workers)",
+        "the same pinned to one CPU (the serial executor: no cluster)",
         f"{serial['total_s']:.1f} s (CPU {serial['cpu_s']:.1f} s): "
         f"{serial['total_s'] / run['total_s']:.2f}× the two-core run",
     )

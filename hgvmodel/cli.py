@@ -4,7 +4,7 @@
                                                and which IPOPT and MUMPS solve
     hgv plugins                                list every plugin group
     hgv study NAME --out OUT [--steps A-B] [--no-figures] [--fresh] [--max-solve-seconds S]
-              [--case CASE] [--accept-unverified]
+              [--case CASE] [--scheduler ADDRESS] [--workers N] [--accept-unverified]
     hgv sweep SPEC.toml --out OUT [--scheduler ADDRESS] [--workers N] [--fresh]
               [--accept-unverified]
 
@@ -136,6 +136,8 @@ def _study(arguments) -> int:
         figures=not arguments.no_figures,
         fresh=arguments.fresh,
         max_solve_seconds=arguments.max_solve_seconds,
+        scheduler=arguments.scheduler,
+        workers=arguments.workers,
     )
     print(f"wrote {out / 'summary.csv'} ({len(result.summary)} steps), {out / 'manifest.json'}")
     columns = [
@@ -169,8 +171,6 @@ def _sweep(arguments) -> int:
     out = Path(_out(arguments))
     if not arguments.spec.strip():
         raise InputError("SPEC.toml must name a sweep file, got ''")
-    if arguments.scheduler is not None and not arguments.scheduler.strip():
-        raise InputError("--scheduler must be an address like tcp://host:8786, got ''")
     sweep = load_sweep(Path(arguments.spec))
     result = run_sweep(
         sweep,
@@ -264,6 +264,7 @@ def parser() -> argparse.ArgumentParser:
     study.add_argument(
         "--case", help="study-specific case, e.g. shuttle: unconstrained|heat-limited"
     )
+    _cluster_arguments(study)
     _accept_unverified(study)
     study.set_defaults(run=_study)
     sweep = commands.add_parser(
@@ -273,24 +274,30 @@ def parser() -> argparse.ArgumentParser:
         "spec", metavar="SPEC.toml", help="sweep file (TOML; format in README, 'Sweeps on Dask')"
     )
     sweep.add_argument("--out", required=True, help="output folder")
-    sweep.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="address of a running Dask scheduler (e.g. tcp://host:8786); default: a local "
-        "cluster started and closed by hgv",
-    )
-    sweep.add_argument(
-        "--workers",
-        type=int,
-        metavar="N",
-        help="worker processes of the local cluster (default: one per core; not with --scheduler)",
-    )
+    _cluster_arguments(sweep)
     sweep.add_argument(
         "--fresh", action="store_true", help="recompute every point (default: reuse OUT/points)"
     )
     _accept_unverified(sweep)
     sweep.set_defaults(run=_sweep)
     return main
+
+
+def _cluster_arguments(command) -> None:
+    """``--scheduler`` and ``--workers``: where the command's tasks run."""
+    command.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="address of a running Dask scheduler (e.g. tcp://host:8786) whose workers run "
+        "the tasks; default: a local cluster started and closed by hgv",
+    )
+    command.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="worker processes of the local cluster (default: one per core; 1: every task in "
+        "this process, no cluster; not with --scheduler)",
+    )
 
 
 def command() -> int:

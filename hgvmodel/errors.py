@@ -42,6 +42,11 @@ class InputError(ValueError):
     """
 
 
+class KeyMismatchError(InputError):
+    """A worker computes other store keys than the client: another hgvmodel version, or
+    other plugin code (whose sources the keys hash). Its tasks fail with this error."""
+
+
 class PluginError(RuntimeError):
     """A loaded plugin misbehaved (raised, or returned something invalid) while in use.
 

@@ -16,9 +16,9 @@ sweep -- runs inside :func:`deferred`. Then:
 
 A Python signal handler runs between Python bytecodes, so in the main thread only, and
 while IPOPT works in C only at its next callback (every function evaluation: milliseconds).
-Forked children (the post-processing pools) ignore SIGINT and take SIGTERM's default: the
-parent decides when they stop (:func:`in_child`). Without :func:`handle_signals` (the
-Python API), nothing changes: Ctrl-C raises :class:`KeyboardInterrupt` as usual.
+A local Dask cluster's workers ignore SIGINT (:mod:`hgvmodel.execution.cluster`): the run
+decides when they stop. Without :func:`handle_signals` (the Python API), nothing changes:
+Ctrl-C raises :class:`KeyboardInterrupt` as usual.
 """
 
 from __future__ import annotations
@@ -126,12 +126,3 @@ def check() -> None:
     if _state.pending is not None and _state.depth == 0:
         _state.stopping = True
         raise Interrupted(_state.pending)
-
-
-def in_child() -> None:
-    """In a worker process forked from a run: SIGINT ignored (a Ctrl-C reaches the whole
-    process group; the parent stops its workers), SIGTERM's default (the parent's
-    ``terminate``/``kill`` ends it), no deferred regions."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _reset()

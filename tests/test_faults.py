@@ -231,21 +231,22 @@ from hgvmodel.cli import main
 from hgvmodel.continuation import Propagate
 from hgvmodel.physics.vehicle import HARV
 from hgvmodel.study import Study
-from hgvmodel.study.parallel import map_in_pool
+from hgvmodel.execution import current
 
 def analysis(result):
-    print("analysis in two forked workers", flush=True)
-    map_in_pool(time.sleep, [120, 120])
+    print("analysis on two workers", flush=True)
+    current().map(time.sleep, [120, 120], key="sleep")
     return {}
 
 step = Propagate(name="guess", vehicle=HARV, stop_altitude_m=10e3, initial_state=dict(
     altitude=66e3, longitude=0.0, latitude=0.0, speed=7000.0, flight_path_angle=0.0, heading=0.0))
 registry.studies.register("sleepy", lambda: Study(
     name="sleepy", description="an analysis that waits", steps=(step,), analyses=(analysis,)))
-sys.exit(main(["study", "sleepy", "--no-figures", "--out", sys.argv[1]]))
+if __name__ == "__main__":  # the local cluster's workers import this script again
+    sys.exit(main(["study", "sleepy", "--no-figures", "--out", sys.argv[1]]))
 """
 
-#: The same study drawing its figures and its report's draft in the products' pool.
+#: The same study drawing its figures and its report's draft as tasks.
 SLEEPY_FIGURES = """
 import sys, time
 from functools import partial
@@ -257,7 +258,7 @@ from hgvmodel.study import Study
 from hgvmodel.study.definition import TwoPartReport
 
 def plan(result, folder):
-    print("figures in two forked workers", flush=True)
+    print("figures on two workers", flush=True)
     return [(name, partial(time.sleep, 120)) for name in ("a", "b", "c")]
 
 step = Propagate(name="guess", vehicle=HARV, stop_altitude_m=10e3, initial_state=dict(
@@ -265,22 +266,23 @@ step = Propagate(name="guess", vehicle=HARV, stop_altitude_m=10e3, initial_state
 registry.studies.register("sleepy", lambda: Study(
     name="sleepy", description="figures that wait", steps=(step,), figure_plan=plan,
     report=TwoPartReport(draft=lambda result, out: time.sleep(120), finish=print)))
-sys.exit(main(["study", "sleepy", "--out", sys.argv[1]]))
+if __name__ == "__main__":  # the local cluster's workers import this script again
+    sys.exit(main(["study", "sleepy", "--out", sys.argv[1]]))
 """
 
 
 @pytest.mark.parametrize(
     ("source", "waiting"),
-    [(SLEEPY, "analysis in two forked workers"), (SLEEPY_FIGURES, "figures in two forked workers")],
+    [(SLEEPY, "analysis on two workers"), (SLEEPY_FIGURES, "figures on two workers")],
     ids=["analysis", "figures and report"],
 )
 @pytest.mark.parametrize("number", [signal.SIGINT, signal.SIGTERM])
-def test_a_signal_during_post_processing_stops_the_forked_workers_at_once(
+def test_a_signal_during_post_processing_stops_the_workers_at_once(
     tmp_path, number, source, waiting
 ):
     """Nothing of an analysis, a figure or a report is stored piecemeal: the first signal
-    stops it at once, and the forked workers it waits for are stopped too (they would sleep
-    for two minutes)."""
+    stops it at once, and the local cluster's workers it waits for are stopped too (they
+    would sleep for two minutes)."""
     script = tmp_path / "sleepy.py"
     script.write_text(source)
     process = _start_in_session([sys.executable, str(script), str(tmp_path / "out")])

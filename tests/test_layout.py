@@ -26,6 +26,7 @@ LAYERS = (
         "interrupts",
         "registry",
         "fingerprint",
+        "execution",
     ),
     ("physics",),
     ("constraints", "trajectory"),

@@ -211,7 +211,7 @@ def test_a_branch_takes_no_model_from_a_sibling_branch_so_order_does_not_matter(
     """Two limit branches off the same seed: each builds its own model (a model of the same
     structure on a sibling branch is not a donor), so either branch gives bit-identical
     numbers whichever ran first -- the property that lets a study run its chains in
-    parallel (hgvmodel.study.branches) with the numbers of a serial run."""
+    parallel (hgvmodel.study.plan) with the numbers of a serial run."""
     limits = {
         "limit a": HeatRateLimit(model="chapman", maximum=4.0e6),
         "limit b": HeatRateLimit(model="chapman", maximum=3.0e6),

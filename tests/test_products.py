@@ -1,11 +1,11 @@
-"""A study's figures and report (hgvmodel.study.products): every figure task and the report's
-draft run in one pool of forked workers, both cores busy; the report's finish, in this
+"""A study's figures and report (hgvmodel.study.products): every figure and the report's draft
+is a task of the run's executor, drawn into a scratch folder where it runs and written under
+OUT by this process; on a local cluster both workers draw; the report's finish, in this
 process, sees every figure; a figure that cannot be drawn is skipped with a warning; any
-other failure stops the workers and is raised."""
+other failure is raised."""
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import time
 import warnings
@@ -17,8 +17,9 @@ import pytest
 
 from hgvmodel.continuation import Propagate
 from hgvmodel.errors import InputError
+from hgvmodel.execution import SerialExecutor, executor_for
 from hgvmodel.physics.vehicle import HARV
-from hgvmodel.study import Study, StudyResult, TwoPartReport, parallel, products
+from hgvmodel.study import Study, StudyResult, TwoPartReport, products
 
 STEP = Propagate(
     name="guess",
@@ -77,24 +78,23 @@ def _pids(out: Path, names=NAMES) -> set[int]:
     return {int((out / "figures" / f"{name}.png").read_text()) for name in names}
 
 
-def test_figures_and_the_report_draft_share_one_pool_and_the_finish_sees_every_figure(tmp_path):
+def test_figures_and_the_report_draft_are_tasks_and_the_finish_sees_every_figure(tmp_path):
     result = _result()
-    kinds = [kind for kind, _, _ in products.product_tasks(result, tmp_path, figures=True)]
+    kinds = [p.kind for p in products.product_list(result, tmp_path, figures=True)]
     assert kinds == [products.DRAFT, *[products.PLAN] * len(NAMES)]  # the draft starts first
-    products.write_products(result, tmp_path, figures=True)
+    with executor_for(workers=2) as executor:
+        products.write_products(result, tmp_path, figures=True, executor=executor)
     report = _report(tmp_path)
     assert report["figures"] == [f"{name}.png" for name in NAMES]  # finished after them all
+    assert report["figures_then"] == []  # the draft saw its own scratch folder, not OUT
     assert result.timings["figures_and_report_s"] > 0
-    if parallel.fork_pool() is not None:  # both cores: two workers, neither of them this one
-        pids = _pids(tmp_path) | {report["pid"]}
-        assert len(_pids(tmp_path)) == 2 and os.getpid() not in pids
-        assert len(pids) == 2  # the draft ran in one of the same two workers
-    assert multiprocessing.active_children() == []  # the pool is shut down
+    pids = _pids(tmp_path) | {report["pid"]}
+    assert len(_pids(tmp_path)) == 2 and os.getpid() not in pids  # two workers, not this one
+    assert not list(tmp_path.rglob("*.tmp"))
 
 
-def test_without_fork_everything_runs_here_in_the_same_order(tmp_path, monkeypatch):
-    monkeypatch.setattr(products, "fork_pool", lambda workers: None)
-    products.write_products(_result(), tmp_path, figures=True)
+def test_the_serial_executor_draws_everything_here_in_the_same_order(tmp_path):
+    products.write_products(_result(), tmp_path, figures=True, executor=SerialExecutor())
     report = _report(tmp_path)
     assert report["pid"] == os.getpid() and _pids(tmp_path) == {os.getpid()}
     assert report["figures_then"] == []  # the draft ran first, before any figure
@@ -125,26 +125,15 @@ def test_a_figure_that_cannot_be_drawn_is_skipped_with_a_warning(tmp_path):
     assert _report(tmp_path)["figures"] == [f"{name}.png" for name in kept]
 
 
-def test_any_other_failure_is_raised_and_stops_the_workers(tmp_path):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_any_other_failure_is_raised(tmp_path, workers):
     result = _result(failing={"fig1": RuntimeError})
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no skip warning: it is not a missing-data figure
-        with pytest.raises(RuntimeError, match="no data for fig1.png"):
-            products.write_products(result, tmp_path, figures=True)
-    # abandoned: no worker outlives the run. Asked of the system, not of multiprocessing's
-    # records: the pool's own thread may reap a killed worker first, and its Process object
-    # then never learns the exit code (seen: 4 runs in 20, the pid gone from /proc)
-    assert [p.pid for p in multiprocessing.active_children() if _exists(p.pid)] == []
+        with executor_for(workers=workers) as executor:
+            with pytest.raises(RuntimeError, match="no data for fig1.png"):
+                products.write_products(result, tmp_path, figures=True, executor=executor)
     assert not (tmp_path / "report.txt").exists()
-
-
-def _exists(pid: int) -> bool:
-    """Whether a process with this pid exists (a zombie counts)."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    return True
 
 
 def test_draw_figure_plan_returns_the_files_written(tmp_path):

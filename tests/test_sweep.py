@@ -22,10 +22,10 @@ from hgvmodel_studies import shuttle
 from hgvmodel import build_model, solve, trajectory_from_model
 from hgvmodel.cli import main
 from hgvmodel.errors import InputError
+from hgvmodel.execution.cluster import CONNECT_TIMEOUT_S
 from hgvmodel.solver import SolverOptions
 from hgvmodel.study import run_study
 from hgvmodel.sweep import Chain, Parameter, StudyStep, Sweep, grid, run_sweep
-from hgvmodel.sweep.cluster import CONNECT_TIMEOUT_S
 
 pytestmark = pytest.mark.solver
 LIMIT = "path_constraints.heat_rate_shuttle.maximum"
@@ -184,7 +184,8 @@ def _kill_a_running_worker(client, pids: dict, done: threading.Event, killed: li
     """SIGKILL the process of the first worker seen running a chain."""
     while not done.is_set() and not killed:
         for worker, keys in client.processing().items():
-            if any(str(key).startswith("hgv-sweep-chain") for key in keys) and worker in pids:
+            chains = [str(key) for key in keys if "-chain-" in str(key)]
+            if chains and worker in pids:
                 os.kill(pids[worker], signal.SIGKILL)
                 killed.append(pids[worker])
                 return
@@ -257,8 +258,9 @@ def test_bad_cluster_arguments_in_the_api(tmp_path):
 
 def test_a_worker_with_other_store_keys_refuses_to_store_its_points():
     from hgvmodel.continuation import RetryPolicy
+    from hgvmodel.errors import KeyMismatchError
     from hgvmodel.sweep.runner import describe_failure
-    from hgvmodel.sweep.tasks import ChainTask, KeyMismatchError, PointTask, run_chain
+    from hgvmodel.sweep.tasks import ChainTask, PointTask, run_chain
 
     point = PointTask(0, "p00000", {}, shuttle.problem("unconstrained", 8), "not-the-key", 0, 0)
     with pytest.raises(KeyMismatchError, match="same hgvmodel version") as caught:

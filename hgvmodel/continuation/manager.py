@@ -70,6 +70,9 @@ class ContinuationManager:
     store: StepStore | None = None
     keys: dict[str, str | None] = field(default_factory=dict)  # None: not resumable
     keep_models: bool = False
+    #: step -> its index (its position in the whole study, when only some of the study's
+    #: steps run here); a step not listed gets the next index
+    positions: dict[str, int] = field(default_factory=dict)
     models: ModelPool = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -115,7 +118,7 @@ class ContinuationManager:
             return self._run_step(step)
 
     def _run_step(self, step: Step) -> StepOutcome:
-        index = len(self.outcomes)
+        index = self.positions.get(step.name, len(self.outcomes))
         number = step.number if step.number is not None else index
         label = f"step {number} ({step.name})"
         started = time.perf_counter()

@@ -21,7 +21,7 @@ import hashlib
 import json
 import re
 import warnings
-from dataclasses import asdict, fields, replace
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +30,7 @@ from hgvmodel import __version__
 from hgvmodel.continuation.outcome import ModelOrigin, StepKind, StepOutcome, parse_status
 from hgvmodel.continuation.steps import Step
 from hgvmodel.errors import StoredStepWarning
+from hgvmodel.execution.executor import publish
 from hgvmodel.fingerprint import fingerprint
 from hgvmodel.problem import GlideProblem
 from hgvmodel.solver import Multipliers, SolveResult, SolveStatus
@@ -174,11 +175,19 @@ class StepStore:
         nothing for a step without a key (not resumable)."""
         if key is None:
             return None
-        return atomic_write_text(self.path(index, outcome.name), encode_outcome(outcome, key))
+        return self.save_document(index, outcome.name, encode_outcome(outcome, key))
 
     def save_document(self, index: int, name: str, document: str) -> Path:
         """Write a step's document made by :func:`encode_outcome` (e.g. in another process)."""
         return atomic_write_text(self.path(index, name), document)
+
+    def read_document(self, index: int, name: str) -> str | None:
+        """The text of step ``name``'s stored document, None if there is none (or ``fresh``).
+        Unchecked: :meth:`load` checks it."""
+        path = self.path(index, name)
+        if self.fresh or not path.exists():
+            return None
+        return path.read_text()
 
     def load_outcome(
         self,
@@ -226,10 +235,13 @@ class StepStore:
         """The stored record of step ``name`` if present, intact and computed with ``key``
         (never for ``key=None``: a step that is not resumable)."""
         path = self.path(index, name)
-        if self.fresh or key is None or not path.exists():
+        if key is None:
             return None
         try:
-            document = json.loads(path.read_text())
+            text = self.read_document(index, name)
+            if text is None:
+                return None
+            document = json.loads(text)
             payload = document["payload"]
             if document.get("format") != FORMAT:
                 raise ValueError(
@@ -258,3 +270,38 @@ class StepStore:
                 stacklevel=2,
             )
             return None
+
+
+class DocumentStore(StepStore):
+    """The step store of a task that may run on another machine: it reads the stored
+    documents its caller sent (``documents``, by step name: what the caller's
+    :class:`StepStore` holds, unchecked) and publishes each document it saves
+    (:func:`hgvmodel.execution.publish`, a :class:`StoredDocument`) instead of writing it; the
+    caller writes it. ``folder`` names the caller's folder in messages only."""
+
+    def __init__(
+        self,
+        folder: Path,
+        documents: dict[str, str],
+        *,
+        positions: dict[str, int] | None = None,
+    ):
+        super().__init__(folder, positions=positions)
+        self.documents = dict(documents)
+
+    def save_document(self, index: int, name: str, document: str) -> Path:
+        self.documents[name] = document
+        publish(StoredDocument(self.positions.get(name, index), name, document))
+        return self.path(index, name)
+
+    def read_document(self, index: int, name: str) -> str | None:
+        return self.documents.get(name)
+
+
+@dataclass(frozen=True)
+class StoredDocument:
+    """A step's stored document, published by a :class:`DocumentStore` for its caller."""
+
+    index: int
+    name: str
+    document: str

@@ -112,6 +112,8 @@ class StudyResult:
     summary: pd.DataFrame
     timings: dict[str, float]
     tables: dict[str, pd.DataFrame] = field(default_factory=dict)
+    #: where the tasks ran (:meth:`hgvmodel.execution.Executor.describe`)
+    executor: dict = field(default_factory=dict)
 
     @property
     def succeeded(self) -> bool:

@@ -190,6 +190,7 @@ def manifest(
         ],
         "versions": dict(_versions()),
         "timings_s": result.timings,
+        "executor": result.executor,
         "succeeded": result.succeeded,
         "verify_tolerance": VERIFY_TOLERANCE,
         "unverified": result.unverified,

@@ -15,35 +15,30 @@ Output layout of ``run_study(study, out)``::
 
 from __future__ import annotations
 
-import gc
 import time
 import warnings
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import replace
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from hgvmodel import __version__
-from hgvmodel.analysis.results import phase_vehicles, summary_row, trajectory_frame
-from hgvmodel.analysis.verification import Verification, verify
-from hgvmodel.continuation import ContinuationManager, Solve, Step, StepKind, StepOutcome
-from hgvmodel.continuation.store import StepStore
+from hgvmodel.analysis.results import summary_row
+from hgvmodel.continuation import Step, StepOutcome
+from hgvmodel.continuation.store import StepStore, StoredDocument
 from hgvmodel.errors import (
     FingerprintError,
     UnresumableStepWarning,
     UnverifiedSolutionWarning,
 )
+from hgvmodel.execution import DaskExecutor, Executor, Progress, TaskCancelled, executor_for
 from hgvmodel.fingerprint import fingerprint, registered_plugins
 from hgvmodel.solver import SolverOptions
-from hgvmodel.storage import atomic_write_json, checksum, csv_bytes
-from hgvmodel.study.branches import run_steps, runs_chains
+from hgvmodel.storage import atomic_write_json, checksum
 from hgvmodel.study.definition import Study, StudyResult, select_steps
 from hgvmodel.study.lock import FolderLock
 from hgvmodel.study.outputs import (
     load_analyses,
-    load_pandas,
     manifest,
     merged_summary,
     recorded_checksum,
@@ -51,15 +46,9 @@ from hgvmodel.study.outputs import (
     write_steps,
     write_table,
 )
-from hgvmodel.study.parallel import while_waiting
-from hgvmodel.study.products import (
-    draw_verification,
-    load_matplotlib,
-    verification_figure_jobs,
-    verification_target,
-    write_products,
-)
-from hgvmodel.study.side_worker import SideWorker
+from hgvmodel.study.plan import segments
+from hgvmodel.study.products import write_products
+from hgvmodel.study.tasks import SegmentTask, environment_key, finish_steps, run_segment
 from hgvmodel.validation import (
     require_bool,
     require_callable,
@@ -68,8 +57,9 @@ from hgvmodel.validation import (
     require_positive,
 )
 
-if TYPE_CHECKING:
-    pass
+#: What a local cluster's workers import before they start (the modelling and solver stack,
+#: the tables and the figures: :mod:`hgvmodel.execution.cluster`).
+WORKER_MODULES = ("hgvmodel.study.preload",)
 
 
 def run_study(
@@ -81,6 +71,8 @@ def run_study(
     progress: Callable[[str], None] | None = print,
     fresh: bool = False,
     max_solve_seconds: float | None = None,
+    scheduler=None,
+    workers: int | None = 1,
 ) -> StudyResult:
     """Run ``study`` (optionally only up to ``steps``) and write its outputs under ``out``.
 
@@ -96,46 +88,24 @@ def run_study(
     time (:class:`~.lock.FolderLock`): a second fails at once with an
     :class:`~hgvmodel.errors.InputError`, as does an ``out`` where no folder can be written
     (a file, ``/proc``, a read-only file system, ``""``).
+
+    Where the tasks run (:mod:`hgvmodel.execution`): ``workers=1`` (the default) in this
+    process; ``workers=N`` (``None``: one per usable CPU) on a local Dask cluster of ``N``
+    single-threaded worker processes, started and closed here; ``scheduler`` (an address
+    such as ``tcp://host:8786``, or a ``distributed.Client``) on that cluster's workers.
+    The tables are the same on every executor.
     """
     started = time.perf_counter()
     _check_arguments(study, steps, figures, progress, fresh)
+    if scheduler is not None and workers == 1:
+        workers = None  # the scheduler's workers run it
     solver, selected = _with_solve_cap(study, select_steps(study.steps, steps), max_solve_seconds)
     run = (study, steps, figures, progress, fresh, max_solve_seconds, solver, selected, started)
-    if out is None:
-        return _run(None, *run)
-    with FolderLock(out) as lock:
-        return _run(lock.folder, *run)
-
-
-def _solve_steps(
-    manager: ContinuationManager, study: Study, selected, out: Path | None, figures: bool
-) -> tuple[StudyResult, dict[str, bytes], set[Path], float]:
-    """Run and post-process the steps: ``(result, {name: trajectory CSV} encoded already,
-    verification figures written, time.perf_counter() when the steps were solved)``."""
-    steps = list(selected)
-    finish = partial(_finish_outcome, encode=out is not None)  # CSVs only to be written
-    side = _side_worker(study, steps, finish, out / "figures" if figures and out else None)
-    drawn: set[Path] = set()
-    try:
-        # independent chains on both cores, each step post-processed where it ran (the steps
-        # solved here on the side worker, as they are recorded); pandas (for the tables of
-        # the steps the workers return) is imported as the last chain runs
-        with while_waiting(load_pandas):
-            outcomes, finished = run_steps(
-                manager, steps, finish=finish, ahead=side.submit if side else None
-            )
-        solved = time.perf_counter()
-        if side is not None:
-            ahead, drawn = side.collect()
-            finished = {**finished, **ahead}
-        result, encoded = _post_process(study, outcomes, finished, side.pool if side else None)
-    except BaseException:  # an interrupt, a failed step or check: stop the workers now
-        if side is not None:
-            side.abandon()
-        raise
-    if side is not None:
-        side.close()
-    return result, encoded, drawn, solved
+    with executor_for(scheduler, workers, preload=WORKER_MODULES) as executor:
+        if out is None:
+            return _run(executor, None, *run)
+        with FolderLock(out) as lock:
+            return _run(executor, lock.folder, *run)
 
 
 def _check_arguments(study, steps, figures, progress, fresh) -> None:
@@ -147,13 +117,27 @@ def _check_arguments(study, steps, figures, progress, fresh) -> None:
 
 
 def _run(
-    out, study, steps, figures, progress, fresh, max_solve_seconds, solver, selected, started
+    executor: Executor,
+    out,
+    study,
+    steps,
+    figures,
+    progress,
+    fresh,
+    max_solve_seconds,
+    solver,
+    selected,
+    started,
 ) -> StudyResult:
     positions = {step.name: position for position, step in enumerate(study.steps)}
     store = StepStore(out / "steps", fresh=fresh, positions=positions) if out else None
-    manager = ContinuationManager(solver=solver, progress=progress, store=store)
-    result, encoded, drawn, solved = _solve_steps(manager, study, selected, out, figures)
+    outcomes, keys, finished = _solve_steps(
+        executor, study, selected, solver, store, positions, progress
+    )
+    solved = time.perf_counter()
+    result, encoded = _post_process(study, outcomes, finished)
     result.timings.update(solve_s=solved - started, post_processing_s=time.perf_counter() - solved)
+    result.executor = executor.describe()
     _report_unverified(result, progress)
     checksums: dict[str, str] = {}
     if out is not None:
@@ -166,18 +150,15 @@ def _run(
         atomic_write_json(
             out / "manifest.json", manifest(result, steps, figures, max_solve_seconds, checksums)
         )
-    with _settled_heap():
-        if steps is None and study.analyses:  # analyses need the whole study
-            analysed = time.perf_counter()
-            keys = [manager.keys.get(step.name, "") for step in selected]
-            # as an analysis' last task runs: matplotlib imported, verification figures drawn
-            with while_waiting(*(_early_drawing(result, out, drawn) if figures and out else [])):
-                _run_analyses(result, out, keys, fresh=fresh, progress=progress)
-            result.timings["analyses_s"] = time.perf_counter() - analysed
-            if out is not None:
-                checksums.update(_table_checksums(out, result.tables))
+    if steps is None and study.analyses:  # analyses need the whole study
+        analysed = time.perf_counter()
+        step_keys = [keys.get(step.name, "") for step in selected]
+        _run_analyses(result, out, step_keys, fresh=fresh, progress=progress)
+        result.timings["analyses_s"] = time.perf_counter() - analysed
         if out is not None:
-            write_products(result, out, figures=figures, drawn=frozenset(drawn))
+            checksums.update(_table_checksums(out, result.tables))
+    if out is not None:
+        write_products(result, out, figures=figures, executor=executor)
     result.timings["total_s"] = time.perf_counter() - started
     if out is not None:
         atomic_write_json(
@@ -186,18 +167,76 @@ def _run(
     return result
 
 
-@contextmanager
-def _settled_heap() -> Iterator[None]:
-    """Inside, the garbage collector skips what is alive on entry (``gc.freeze``; unfrozen
-    on exit, so that it is collected as usual afterwards): once the steps are solved, this
-    process's full collections during the analyses and figures scanned every object of the
-    imported libraries and the results again (0.09-0.11 s each, measured in the thesis
-    study), on the run's critical path."""
-    gc.freeze()
-    try:
-        yield
-    finally:
-        gc.unfreeze()
+def _solve_steps(
+    executor: Executor,
+    study: Study,
+    selected: tuple[Step, ...],
+    solver: SolverOptions,
+    store: StepStore | None,
+    positions: dict[str, int],
+    progress: Callable[[str], None] | None,
+) -> tuple[list[StepOutcome], dict[str, str | None], dict[str, tuple]]:
+    """Run the steps as tasks, a segment each (:mod:`~.plan`), each segment's steps
+    post-processed by a task of its own: ``(outcomes in step order, store keys, {step:
+    (verification, table, CSV)})``. Every document a segment stores is written to ``store``
+    as it arrives; a task that raised is raised here, once what it stored is written."""
+    received = partial(_received, store, progress)
+    environment = environment_key() if isinstance(executor, DaskExecutor) else None
+    jobs, segment_handles = [], {}
+    for segment in segments(list(selected)):
+        task = SegmentTask(
+            steps=segment.steps,
+            seed=segment.seed,
+            solver=solver,
+            positions=positions,
+            folder=store.folder if store is not None else None,
+            documents=_stored_documents(store, segment.steps),
+            environment=environment,
+        )
+        parent = segment_handles.get(segment.parent)
+        key = f"{study.name}-segment-{segment.number}"
+        handle = executor.submit(run_segment, task, parent, key=key, on_publish=received)
+        segment_handles[segment.number] = handle
+        jobs.append(handle)
+        jobs.append(executor.submit(finish_steps, handle, store is not None, key=f"{key}-check"))
+    values = {}
+    for completion in executor.completed(jobs, finish_running=True):
+        if completion.error is not None:
+            executor.cancel(jobs)
+            raise completion.error
+        if not completion.cancelled:
+            values[completion.handle.key] = completion.value
+    if len(values) < len(jobs):  # cancelled without an interrupt: nothing to show for it
+        raise TaskCancelled(f"study {study.name}: {len(jobs) - len(values)} tasks cancelled")
+    outcomes, keys, finished = {}, {}, {}
+    for handle in jobs:
+        value = values[handle.key]
+        if handle in segment_handles.values():
+            outcomes.update(value.outcomes)
+            keys.update(value.keys)
+        else:
+            finished.update(value)
+    return [outcomes[step.name] for step in selected], keys, finished
+
+
+def _stored_documents(store: StepStore | None, steps: tuple[Step, ...]) -> dict[str, str]:
+    """The stored documents of ``steps`` (unchecked: the task checks them)."""
+    if store is None:
+        return {}
+    documents = {}
+    for step in steps:
+        text = store.read_document(store.positions[step.name], step.name)
+        if text is not None:
+            documents[step.name] = text
+    return documents
+
+
+def _received(store: StepStore | None, progress, item: object) -> None:
+    """What a task published: a stored step's document (written now) or a progress line."""
+    if isinstance(item, StoredDocument) and store is not None:
+        store.save_document(item.index, item.name, item.document)
+    elif isinstance(item, Progress) and progress is not None:
+        progress(item.line)
 
 
 def _table_checksums(out: Path, tables: dict) -> dict[str, str]:
@@ -224,44 +263,11 @@ def _with_solve_cap(
     return replace(study.solver, max_wall_time_s=cap), capped
 
 
-def _side_worker(
-    study: Study, steps: list[Step], finish, figures: Path | None
-) -> SideWorker | None:
-    """The :class:`~.side_worker.SideWorker` of the solve steps that run in this process
-    (started before them, so that it loads what it needs while they solve), drawing their
-    verification figures into ``figures / "verification"`` (None: no figures); None when
-    nothing is solved or the machine cannot fork."""
-    if not any(isinstance(step, Solve) for step in steps):
-        return None
-    # steps post-processed ahead: the trunk's before the chains, a serial run's but the last
-    ahead = runs_chains(steps) or len(steps) > 1
-    target = None
-    if figures is not None:
-        target = partial(verification_target, study, folder=figures / "verification")
-    side = SideWorker(finish, target, ahead=ahead)
-    return side if side.running else None
-
-
-def _early_drawing(result: StudyResult, out: Path, drawn: set[Path]) -> list[Callable]:
-    """Waiting work (:func:`~.parallel.while_waiting`) for the analyses: import matplotlib,
-    then draw the verification figures not yet in ``drawn``, one task each (adding it)."""
-    jobs = verification_figure_jobs(result, out / "figures" / "verification", frozenset(drawn))
-    return [load_matplotlib, *(partial(_draw_early, job, drawn) for job in jobs)]
-
-
-def _draw_early(job: tuple, drawn: set[Path]) -> None:
-    drawn.add(draw_verification(*job))
-
-
 def _post_process(
-    study: Study, outcomes: list[StepOutcome], finished: dict[str, tuple], pool
+    study: Study, outcomes: list[StepOutcome], finished: dict[str, tuple]
 ) -> tuple[StudyResult, dict[str, bytes]]:
-    """Verify every solved step and tabulate every step: ``finished`` holds what the chains'
-    workers and the side worker did already (:func:`_finish_outcome` by name), the rest is
-    done here, its checks on ``pool`` (if not None). Also ``{name: trajectory table as
-    CSV}`` of the tables the workers encoded already."""
-    left = [o for o in outcomes if o.name not in finished]
-    finished = {**finished, **_finish_here(left, pool)}
+    """The study's result from its outcomes and their post-processing (``{step:
+    (verification, table, CSV)}``), and ``{step: trajectory table as CSV}``."""
     import pandas as pd
 
     verifications, frames, encoded, rows = {}, {}, {}, []
@@ -279,52 +285,6 @@ def _post_process(
         rows.append(row)
     result = StudyResult(study, outcomes, frames, verifications, pd.DataFrame(rows), {})
     return result, encoded
-
-
-def _finish_here(outcomes: list[StepOutcome], pool) -> dict[str, tuple]:
-    """``{name: (verification, frame, None)}`` of steps that ran in this process: the
-    re-propagation checks on ``pool``'s workers while this process builds the trajectory
-    tables (with one solved step too: its check and its table, with their imports -- SciPy
-    there, pandas here -- take both cores); all here without a pool."""
-    checks = {o.name: arguments for o in outcomes if (arguments := _verification_arguments(o))}
-    if pool is None or not checks:
-        return {o.name: _finish_outcome(o, encode=False) for o in outcomes}
-    pending = {name: pool.submit(_verify_step, arguments) for name, arguments in checks.items()}
-    frames = {o.name: _frame(o) for o in outcomes}
-    done = {name: future.result() for name, future in pending.items()}
-    return {o.name: (done.get(o.name), frames[o.name], None) for o in outcomes}
-
-
-def _verification_arguments(outcome: StepOutcome) -> tuple | None:
-    """What the re-propagation check of a solved step with a trajectory needs (picklable:
-    no model), or None for a step that gets no check."""
-    if outcome.trajectory is None or outcome.kind != StepKind.SOLVE:
-        return None
-    return outcome.trajectory, phase_vehicles(outcome), outcome.planet
-
-
-def _verify_step(arguments) -> Verification:
-    trajectory, vehicles, planet = arguments
-    return verify(trajectory, vehicles, planet)
-
-
-def _finish_outcome(outcome: StepOutcome, encode: bool = True) -> tuple:
-    """A step's post-processing: ``(verification or None, trajectory table or None, the
-    table as CSV or None)``. A chain's worker (:func:`~.branches.run_steps`) encodes the
-    table where it builds it when the run writes its tables (``encode``): the CSV formatting
-    of every step's table, 0.2-0.4 s for the thesis' 28, then runs on both cores instead of
-    in this process alone."""
-    arguments = _verification_arguments(outcome)
-    frame = _frame(outcome)
-    table = csv_bytes(frame) if encode and frame is not None else None
-    return (_verify_step(arguments) if arguments else None), frame, table
-
-
-def _frame(outcome: StepOutcome):
-    """The step's trajectory table (None without a trajectory)."""
-    if outcome.trajectory is None:
-        return None
-    return trajectory_frame(outcome.trajectory, phase_vehicles(outcome), outcome.planet)
 
 
 def _run_analyses(

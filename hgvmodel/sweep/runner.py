@@ -12,21 +12,23 @@ Output layout of ``run_sweep(sweep, out)``::
 
 Order of work: the sweep is checked and expanded into its points (every problem validated),
 the cluster is reached, and only then is anything solved or written. The base is solved in
-this process; each chain of points is one Dask task (:func:`~hgvmodel.sweep.tasks.run_chain`);
-results are written here as tasks finish. A rerun reuses every point whose stored key matches
-and resumes a chain from its last stored point.
+this process; each chain of points is one task of the run's executor
+(:func:`~hgvmodel.sweep.tasks.run_chain`, :mod:`hgvmodel.execution`), which publishes each
+point as it is solved; this process writes it (as it arrives serially, with its chain on
+Dask). A rerun reuses every point whose stored key matches and resumes a chain from its last
+stored point.
 
 Interrupts (``hgv sweep`` under :func:`hgvmodel.interrupts.handle_signals`): a first SIGINT or
-SIGTERM while the chains run cancels the chains not yet started and lets the running ones
-finish and be stored, then the run stops (a second signal stops it at once); the cluster is
-closed either way, and a rerun resumes from the stored points.
+SIGTERM while the chains run lets the points in flight finish and be stored and cancels the
+chains not yet started (serially: the rest of the running chain too), then the run stops (a
+second signal stops it at once); the cluster is closed either way, and a rerun resumes from
+the stored points.
 """
 
 from __future__ import annotations
 
 import time
 import traceback
-import uuid
 import warnings
 from collections.abc import Callable
 from contextlib import ExitStack
@@ -35,17 +37,20 @@ from pathlib import Path
 
 import pandas as pd
 
-from hgvmodel import interrupts
 from hgvmodel.continuation import Solve
 from hgvmodel.continuation.store import solve_subject, step_key
 from hgvmodel.errors import FingerprintError, UnresumableStepWarning
+from hgvmodel.execution import Executor, active, executor_for
+from hgvmodel.execution.cluster import check_cluster_arguments
+from hgvmodel.execution.executor import Progress
 from hgvmodel.study.lock import FolderLock
+from hgvmodel.study.runner import WORKER_MODULES
 from hgvmodel.sweep.base import Base, plan, resolve
-from hgvmodel.sweep.cluster import check_cluster_arguments, dask_client
 from hgvmodel.sweep.definition import Point, Sweep, expand, with_constraints
 from hgvmodel.sweep.outputs import PointStore, table, write_manifest, write_table
 from hgvmodel.sweep.tasks import (
     ChainTask,
+    PointResult,
     PointTask,
     lead_columns,
     read_parquet_bytes,
@@ -107,27 +112,34 @@ def run_sweep(
     workers: int | None = None,
     progress: Callable[[str], None] | None = print,
     fresh: bool = False,
+    executor: Executor | None = None,
 ) -> SweepResult:
-    """Run ``sweep`` on Dask; with ``out``, store every point and write the table there.
+    """Run ``sweep``'s chains as tasks; with ``out``, store every point and write the table
+    there.
 
-    ``scheduler``: an address (``tcp://host:8786``) or a ``distributed.Client``; default a
-    ``LocalCluster`` of ``workers`` processes (default one per core), started and closed
-    here. ``fresh=True`` recomputes every point (and the base).
+    Where the chains run (:mod:`hgvmodel.execution`): ``scheduler`` (an address such as
+    ``tcp://host:8786``, or a ``distributed.Client``) on that cluster's workers; else
+    ``workers=1`` in this process and ``workers=N`` (default: one per usable CPU) on a
+    ``LocalCluster``, started (only if there is a chain to run) and closed here. Called from
+    a study's analysis (or given ``executor``), on the executor of that run. ``fresh=True``
+    recomputes every point (and the base).
     """
     started = time.perf_counter()
     require_instance("run_sweep sweep", sweep, Sweep)
     require_bool("run_sweep fresh", fresh)
     require_callable("run_sweep progress", progress)
+    require_instance("run_sweep executor", executor, Executor, optional=True)
     say = progress or (lambda message: None)
     check_cluster_arguments(scheduler, workers)
+    if executor is None and scheduler is None and workers is None:
+        executor = active()  # a study's analysis: on that run's executor
     base_plan = plan(sweep)
     points = None
     if base_plan.static_problem is not None:  # validate every point before anything runs
         points = expand(sweep, with_constraints(base_plan.static_problem, sweep.path_constraints))
     with ExitStack() as stack:
-        client = None
-        if scheduler is not None:  # reach it (or fail) before anything is solved or written
-            client = stack.enter_context(dask_client(scheduler, workers))
+        if executor is None and scheduler is not None:  # reach it (or fail) before anything
+            executor = stack.enter_context(executor_for(scheduler, workers))
         if out is not None:  # one writer per folder (a second run fails at once, exit 2)
             out = stack.enter_context(FolderLock(out)).folder
         timings = {"connect_s": time.perf_counter() - started}
@@ -138,23 +150,18 @@ def run_sweep(
         store = PointStore(Path(out) / "points", fresh=fresh) if out is not None else None
         run = _Run(sweep, points, base, store, say)
         run.plan_tasks()
-        if run.tasks and client is None:  # the local cluster starts only if there is work
+        if run.tasks and executor is None:  # the local cluster starts only if there is work
             starting = time.perf_counter()
-            client = stack.enter_context(dask_client(None, workers))
+            executor = stack.enter_context(executor_for(None, workers, preload=WORKER_MODULES))
             timings["cluster_start_s"] = time.perf_counter() - starting
         if run.tasks:
             warming = time.perf_counter()
-            client.run(warm_up, points[0].problem)  # every worker, in parallel
+            executor.prepare_workers(warm_up, points[0].problem)
             timings["warm_up_s"] = time.perf_counter() - warming
         solving = time.perf_counter()
-        run.execute(client)
+        run.execute(executor)
         timings["points_s"] = time.perf_counter() - solving
-        cluster = {"scheduler": None, "workers": 0}
-        if client is not None:
-            cluster = {
-                "scheduler": client.scheduler.address,
-                "workers": len(client.scheduler_info().get("workers", {})),
-            }
+        cluster = executor.describe() if executor is not None else {"executor": None}
     frame = table([run.rows[point.index] for point in points])
     result = SweepResult(
         sweep=sweep,
@@ -216,6 +223,7 @@ class _Run:
         self.trajectories: dict[str, bytes] = {}  # kept only without a store
         self.reused = 0
         self.failed = 0
+        self.cancelled = 0
         self._last_line = 0.0
 
     def _point_task(self, point: Point) -> PointTask:
@@ -275,73 +283,62 @@ class _Run:
             count -= 1
         return 0, self.base.seed
 
-    def execute(self, client) -> None:
+    def execute(self, executor: Executor | None) -> None:
         points = len(self.points)
         chains = len({p.chain for p in self.points})
-        workers = len(client.scheduler_info().get("workers", {})) if self.tasks else 0
+        workers = executor.workers if self.tasks else 0
         self.say(
             f"sweep '{self.sweep.name}': {points} points in {chains} chains, "
             f"{self.reused} stored points reused, {len(self.tasks)} tasks to run"
             + (f" on {workers} workers" if self.tasks else "")
-            + (" (none yet: the tasks wait for workers)" if self.tasks and not workers else "")
         )
         if not self.tasks:
             return
-        token = uuid.uuid4().hex[:8]
         shared = None
         if self.base.seed is not None:
-            # a task that returns the seed (not scattered data): if the worker holding it
-            # dies, the scheduler recomputes it from the task, which it keeps
-            key = f"hgv-sweep-seed-{token}"
-            shared = client.submit(_identity, self.base.seed, key=key, pure=False)
-        futures = {}
+            shared = executor.share(self.base.seed, key=f"sweep-{self.sweep.name}-seed")
+        handles = {}
         for task, seed in self.tasks:
             argument = shared if seed is self.base.seed and seed is not None else seed
-            key = f"hgv-sweep-chain-{task.points[0].chain}-{token}"
-            futures[client.submit(run_chain, task, argument, key=key, pure=False)] = task
-        with interrupts.deferred("each chain in flight"):
-            self._wait(client, futures)
+            key = f"sweep-{self.sweep.name}-chain-{task.points[0].chain}"
+            handle = executor.submit(run_chain, task, argument, key=key, on_publish=self._point)
+            handles[handle] = task
+        for completion in executor.completed(list(handles), finish_running=True):
+            if completion.cancelled and not self.cancelled:
+                self.say("sweep: the chains not started are cancelled")
+            self.cancelled += completion.cancelled
+            self._finished(completion, handles[completion.handle])
 
-    def _wait(self, client, futures: dict) -> None:
-        """Collect the chains as they finish (polled, so that a signal is seen at once); on a
-        first signal, cancel the chains no worker has started."""
-        pending, stopping = dict(futures), False
-        while pending:
-            finished = [future for future in pending if future.done()]
-            for future in finished:
-                self._collect(future, pending.pop(future))
-                self._progress(client, futures)
-                future.release()
-            if interrupts.requested() and not stopping:
-                stopping = True
-                waiting = [f for f in pending if f.key not in executing_keys(client)]
-                client.cancel(waiting)
-                for future in waiting:
-                    del pending[future]
-                self.say(f"sweep: {len(waiting)} chains not started cancelled")
-            if not finished:
-                time.sleep(0.05)
-
-    def _collect(self, future, task: ChainTask) -> None:
-        if future.status == "finished":
-            for result in future.result():
-                if self.store is not None:
-                    self.store.save_point(result)
-                elif result.trajectory is not None:
-                    self.trajectories[result.name] = result.trajectory
-                self.rows[result.index] = result.row
-                self.task_seconds[result.name] = result.task_seconds
-                self.solve_seconds[result.name] = result.solve_seconds
-                self.task_cpu_seconds[result.name] = result.task_cpu_seconds
-                self.failed += not result.converged
+    def _point(self, item: object) -> None:
+        """A point a chain published: stored (or kept) and counted."""
+        if isinstance(item, Progress):
             return
-        error = future.exception() if future.status == "error" else None
+        result: PointResult = item
+        if self.store is not None:
+            self.store.save_point(result)
+        elif result.trajectory is not None:
+            self.trajectories[result.name] = result.trajectory
+        self.rows[result.index] = result.row
+        self.task_seconds[result.name] = result.task_seconds
+        self.solve_seconds[result.name] = result.solve_seconds
+        self.task_cpu_seconds[result.name] = result.task_cpu_seconds
+        self.failed += not result.converged
+        self._progress()
+
+    def _finished(self, completion, task: ChainTask) -> None:
+        """A chain that ended: its points not published are failures (it raised, its worker
+        died, or it was cancelled)."""
+        if completion.ok:
+            return
+        error = completion.error
         message = describe_failure(error)
         names = f"{task.points[0].name}..{task.points[-1].name}"
         self.errors.append(f"chain {task.points[0].chain} ({names}): {message}")
         if error is not None:  # the worker's traceback, for sweep.json
             self.tracebacks.append("".join(traceback.format_exception(error)))
         for point in task.points:
+            if point.index in self.rows:
+                continue
             self.rows[point.index] = {
                 **lead_columns(point),
                 "name": point.name,
@@ -350,44 +347,21 @@ class _Run:
             }
             self.failed += 1
 
-    def _progress(self, client, futures: dict) -> None:
+    def _progress(self) -> None:
         done = sum(1 for p in self.points if p.index in self.rows)
         now = time.perf_counter()
         if done < len(self.points) and now - self._last_line < 1.0:
             return
         self._last_line = now
-        keys = {future.key for future in futures if not future.done()}
-        running = sum(len(set(tasks) & keys) for tasks in client.processing().values())
-        self.say(
-            f"sweep: {done}/{len(self.points)} points done, {self.failed} failed, "
-            f"{running} chains running, {len(keys) - running} waiting"
-        )
-
-
-def _identity(value):
-    return value
-
-
-def _executing(dask_worker) -> list[str]:
-    return [str(task.key) for task in dask_worker.state.executing]
-
-
-def executing_keys(client) -> set[str]:
-    """Keys of the tasks the workers are executing now (not those queued on them)."""
-    try:
-        return {key for keys in client.run(_executing).values() for key in keys}
-    except Exception:  # noqa: BLE001 -- an older distributed: what the scheduler assigned
-        return {str(key) for keys in client.processing().values() for key in keys}
+        self.say(f"sweep: {done}/{len(self.points)} points done, {self.failed} failed")
 
 
 def describe_failure(error: BaseException | None) -> str:
     """A task's failure as a status: its worker died (every retry), it raised, or (``None``)
     it was cancelled."""
-    from distributed import KilledWorker
-
     if error is None:
         return "lost: the task was cancelled before it finished"
-    if isinstance(error, KilledWorker):
+    if type(error).__name__ == "KilledWorker":  # distributed's, not imported for a name
         return (
             "worker_died: the worker running this chain died (the scheduler retried it on "
             f"another worker up to its allowed failures): {error}"

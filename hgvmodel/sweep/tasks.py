@@ -1,10 +1,11 @@
-"""What one Dask task does, in its worker: solve a chain of sweep points.
+"""What one chain task does, where it runs (this process or a Dask worker): solve a chain of
+sweep points.
 
 A :class:`ChainTask` holds plain data only: the points' problems (frozen dataclasses), their
 store keys, the seed (a :class:`~hgvmodel.continuation.StepOutcome` without its Pyomo
 model: trajectory and multipliers) and the IPOPT settings. :func:`run_chain` builds every
 model inside the worker -- each point seeded by the one before it, on its model (a point
-that changes only bounds or limits is solved on its predecessor's NLP) -- and returns, per
+that changes only bounds or limits is solved on its predecessor's NLP) -- and publishes, per
 point, a :class:`PointResult`: the summary row (the columns of a study's ``summary.csv``),
 the trajectory table (as Parquet bytes, encoded here rather than in the client) and the
 stored-step document, all plain data. No Pyomo object crosses
@@ -24,6 +25,9 @@ from hgvmodel.analysis.results import phase_vehicles, summary_row, trajectory_fr
 from hgvmodel.analysis.verification import verify
 from hgvmodel.continuation import ContinuationManager, RetryPolicy, Solve, StepKind, StepOutcome
 from hgvmodel.continuation.store import encode_outcome
+from hgvmodel.errors import KeyMismatchError
+from hgvmodel.execution import publish
+from hgvmodel.interrupts import deferred
 from hgvmodel.problem import GlideProblem
 from hgvmodel.solver import SolverOptions
 
@@ -85,11 +89,6 @@ def read_parquet_bytes(data: bytes) -> pd.DataFrame:
     return pd.read_parquet(io.BytesIO(data), engine="pyarrow")
 
 
-class KeyMismatchError(RuntimeError):
-    """A worker computes other store keys than the client: another hgvmodel version, or other
-    plugin code."""
-
-
 def lead_columns(point: PointTask) -> dict:
     """The columns every row starts with: point, its parameter values, chain and position."""
     return {
@@ -114,48 +113,52 @@ def point_row(point: PointTask, outcome: StepOutcome, summary_columns=None):
     return {**lead_columns(point), **row}, frame
 
 
-def run_chain(task: ChainTask, seed: StepOutcome | None = None) -> list[PointResult]:
-    """Solve the chain's points in order (in this process), the first seeded by ``seed``
-    (``None``: the default guess); one result per point."""
+def run_chain(task: ChainTask, seed: StepOutcome | None = None) -> int:
+    """Solve the chain's points in order (where the task runs), the first seeded by ``seed``
+    (``None``: the default guess), each in a :func:`~hgvmodel.interrupts.deferred` region;
+    each point's :class:`PointResult` is published (:func:`hgvmodel.execution.publish`) as it
+    is done. Returns how many points were done."""
     manager = ContinuationManager(solver=task.solver, retry=task.retry)
     previous = None
     if seed is not None:
         manager.outcomes.append(replace(seed, model=None, index=0))
         manager.keys[seed.name] = task.seed_key
         previous = seed.name
-    results = []
     for point in task.points:
-        started, cpu = time.perf_counter(), time.process_time()
-        if previous is not None:
-            manager.models.expect(previous)  # the point takes its seed's model, no clone
-        step = Solve(name=point.name, number=point.index, problem=point.problem, labels=task.labels)
-        outcome = manager.run_step(step)
+        with deferred("the point in flight"):
+            if previous is not None:
+                manager.models.expect(previous)  # the point takes its seed's model, no clone
+            publish(_solve_point(manager, task, point))
         previous = point.name
-        document = None
-        if outcome.kind != StepKind.SKIPPED:
-            key = manager.keys[point.name]
-            if key != point.key:
-                raise KeyMismatchError(
-                    f"sweep point {point.name}: this worker's store key differs from the "
-                    "client's; run the same hgvmodel version (and the same plugin packages, "
-                    "whose sources the key hashes) on the client and every worker"
-                )
-            document = encode_outcome(outcome, key) if key is not None else None
-        row, frame = point_row(point, outcome, task.summary_columns)
-        results.append(
-            PointResult(
-                index=point.index,
-                name=point.name,
-                key=point.key,
-                row=row,
-                trajectory=None if frame is None else parquet_bytes(frame),
-                document=document,
-                task_seconds=time.perf_counter() - started,
-                solve_seconds=outcome.wall_time_s,
-                task_cpu_seconds=time.process_time() - cpu,
+    return len(task.points)
+
+
+def _solve_point(manager: ContinuationManager, task: ChainTask, point: PointTask) -> PointResult:
+    started, cpu = time.perf_counter(), time.process_time()
+    step = Solve(name=point.name, number=point.index, problem=point.problem, labels=task.labels)
+    outcome = manager.run_step(step)
+    document = None
+    if outcome.kind != StepKind.SKIPPED:
+        key = manager.keys[point.name]
+        if key != point.key:
+            raise KeyMismatchError(
+                f"sweep point {point.name}: this worker's store key differs from the "
+                "client's; run the same hgvmodel version (and the same plugin packages, "
+                "whose sources the key hashes) on the client and every worker"
             )
-        )
-    return results
+        document = encode_outcome(outcome, key) if key is not None else None
+    row, frame = point_row(point, outcome, task.summary_columns)
+    return PointResult(
+        index=point.index,
+        name=point.name,
+        key=point.key,
+        row=row,
+        trajectory=None if frame is None else parquet_bytes(frame),
+        document=document,
+        task_seconds=time.perf_counter() - started,
+        solve_seconds=outcome.wall_time_s,
+        task_cpu_seconds=time.process_time() - cpu,
+    )
 
 
 def warm_up(problem: GlideProblem | None = None) -> None:

@@ -95,22 +95,25 @@ def lowest_limits(limit_search: pd.DataFrame) -> pd.DataFrame:
 def analyses(result):
     """Tables of the full study: Tables 8-9, lowest limits (directly, then the search down to
     the direct optimum: its frontier), cold starts. Each model's limits and each of its cold
-    starts is a task; the tasks run on forked workers
-    (:func:`hgvmodel.study.parallel.map_in_pool`), the longest kinds first (limits ~4 s,
-    straight-line cold starts ~3 s, propagated ones ~1 s) so that both cores finish together."""
+    starts is a task of the run's executor (:func:`hgvmodel.execution.current`), the longest
+    kinds first (limits ~4 s, straight-line cold starts ~3 s, propagated ones ~1 s) so that
+    the workers finish together."""
     from hgvmodel.continuation.cold_start import COLD_STARTS, continuation_row, seed_chain
-    from hgvmodel.study.parallel import map_in_pool
+    from hgvmodel.execution import current
 
     tables = {"table8": table8(result), "table9": table9(result)}
     usable = [m for m in HEATING_MODELS if result.outcome(f"step7 {m}").usable]
     tasks = [("limits", m) for m in usable]
     tasks += [(start, m) for start in reversed(COLD_STARTS) for m in usable]
-    global _RESULT
-    _RESULT = result  # the forked workers inherit it: nothing of the models is pickled
-    try:
-        done = dict(zip(tasks, map_in_pool(_model_task, tasks), strict=True))
-    finally:
-        _RESULT = None
+    executor = current()
+    # what the tasks read, without the models (a model never leaves its process)
+    seeds = {m: replace(result.outcome(f"step7 {m}"), model=None) for m in usable}
+    shared = executor.share((seeds, replace(result.outcomes[0], model=None)), key="thesis-seeds")
+    handles = [
+        executor.submit(_model_task, shared, task, key=f"thesis-{task[0]}-{task[1]}")
+        for task in tasks
+    ]
+    done = dict(zip(tasks, executor.values(handles), strict=True))
     if usable:
         limits = [done[("limits", m)] for m in usable]
         tables["limit_search"] = pd.concat([frontier for frontier, _ in limits], ignore_index=True)
@@ -126,10 +129,7 @@ def analyses(result):
     return tables
 
 
-_RESULT = None
-
-
-def _model_task(task: tuple[str, str]):
+def _model_task(seeds: tuple, task: tuple[str, str]):
     """``("limits", model)``: the lowest limit (min-max, then the search above it), as
     ``(search trials, min-max row)``; ``(cold start, model)``: that cold start of the
     model's Step 7, its row."""
@@ -141,13 +141,11 @@ def _model_task(task: tuple[str, str]):
     )
 
     kind, model = task
-    result = _RESULT
-    # without its model: Step 7 has one only where its chain ran in this process (a serial
-    # run), and the search's first trial must start alike in a serial and a parallel run
-    last = replace(result.outcome(f"step7 {model}"), model=None)
+    step7, first = seeds
+    last = step7[model]
     if kind != "limits":
         solver = SolverOptions(max_iterations=COLD_START_MAX_ITERATIONS)
-        return cold_start_row(last, kind, solver, result.outcomes[0])
+        return cold_start_row(last, kind, solver, first)
     direct = lowest_limit_direct(last, model)
     floor = direct["peak_heat_rate_kW_m2"] * 1e3
     trial_solver = SolverOptions(max_iterations=LIMIT_SEARCH_MAX_ITERATIONS)

@@ -1,0 +1,205 @@
+"""The executor a run gets: serial, a local Dask cluster, or a Dask scheduler by address.
+
+:func:`executor_for` is what ``run_study`` and ``run_sweep`` (and so ``hgv study`` and ``hgv
+sweep``) call: ``scheduler`` (an address, or a ``distributed.Client`` that stays open) runs
+the tasks on that cluster's workers; else ``workers=1`` runs them in this process
+(:class:`~.executor.SerialExecutor`) and ``workers=N`` on a ``LocalCluster`` of ``N``
+single-threaded worker processes, started here and closed when the run ends, however it
+ends. The local cluster's workers ignore SIGINT (a worker plugin, so a restarted worker too):
+a Ctrl-C reaches the whole process group, and the client decides what stops.
+
+A local cluster's workers are forked from one process that imported the modelling and solver
+stack once (multiprocessing's *forkserver*, its preload list extended with the modules the
+run names), instead of each worker importing it again on a 2-core machine; ``distributed``
+is told so through its documented ``distributed.worker.multiprocessing-method`` setting, and
+:func:`distributed.utils.get_mp_context` is called first so that its own preload list is
+in place before ours extends it. ``HGV_WORKER_PRELOAD=0`` (or a ``distributed`` outside
+:data:`PRELOAD_DISTRIBUTED`) starts the workers as ``distributed`` does by default
+(*spawn*, each importing what its tasks need); the results are the same either way.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+
+from hgvmodel.errors import InputError
+from hgvmodel.execution.executor import DaskExecutor, Executor, SerialExecutor, using
+from hgvmodel.validation import require_int
+
+#: How long to wait for a scheduler to answer before giving up [s].
+CONNECT_TIMEOUT_S = 3.0
+MAX_LOCAL_WORKERS = 256
+#: The ``distributed`` versions whose worker start-up :func:`_forkserver_preload` was
+#: written for (``get_mp_context`` and the multiprocessing-method setting), inclusive.
+PRELOAD_DISTRIBUTED = ("2024.1.0", "2026.11.0")
+
+
+def usable_cpus() -> int:
+    """The CPUs this process may run on: its affinity mask where the system has one (``taskset
+    -c 0 hgv ...`` or a batch system's CPU set gives 1 on a bigger machine), else the CPU
+    count."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return os.cpu_count() or 1
+
+
+def check_cluster_arguments(scheduler, workers: int | None) -> None:
+    """``workers`` is a count for the local cluster, not given with ``scheduler``."""
+    if scheduler is not None and workers is not None:
+        raise InputError(
+            "--workers sets the size of the local cluster; with --scheduler the "
+            "scheduler's own workers run the tasks (give one or the other)"
+        )
+    if isinstance(scheduler, str) and not scheduler.strip():
+        raise InputError("--scheduler must be an address like tcp://host:8786, got ''")
+    if workers is not None:
+        require_int("--workers", workers, 1, MAX_LOCAL_WORKERS)
+
+
+@contextmanager
+def executor_for(
+    scheduler=None, workers: int | None = None, *, preload: tuple[str, ...] = ()
+) -> Iterator[Executor]:
+    """The executor of a run (module docstring), also :func:`~.executor.current` inside the
+    block. ``workers=None`` without a scheduler: one worker per usable CPU (serial on one).
+    ``preload``: modules a local cluster's workers import before they start."""
+    check_cluster_arguments(scheduler, workers)
+    count = usable_cpus() if workers is None else workers
+    if scheduler is None and count == 1:
+        with using(SerialExecutor()) as executor:
+            yield executor
+        return
+    with (
+        dask_client(scheduler, count, preload=preload) as client,
+        using(DaskExecutor(client)) as executor,
+    ):
+        yield executor
+
+
+@contextmanager
+def dask_client(scheduler=None, workers: int | None = None, *, preload: tuple[str, ...] = ()):
+    """A ``distributed.Client``: on ``scheduler`` (an address, or a ``Client`` that stays
+    open), else on a new ``LocalCluster`` of ``workers`` processes (default: one per core)
+    with one thread each, closed on exit. An unreachable scheduler is an
+    :class:`~hgvmodel.errors.InputError` after :data:`CONNECT_TIMEOUT_S`; one without workers
+    is not (an adaptive cluster adds them when tasks arrive): its tasks wait."""
+    from distributed import Client
+
+    if isinstance(scheduler, Client):
+        yield scheduler
+        return
+    if scheduler is not None:
+        client = _connect(str(scheduler))
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    yield from _local(usable_cpus() if workers is None else workers, preload)
+
+
+def _connect(address: str):
+    from distributed import Client
+
+    try:
+        return Client(address, timeout=CONNECT_TIMEOUT_S)
+    except Exception as error:  # noqa: BLE001 -- whatever answers there is not a scheduler
+        # (seen: a refused port times out; a non-Dask service answering with garbage makes
+        # distributed try to allocate exabytes, a MemoryError)
+        raise InputError(
+            f"--scheduler {address!r}: no Dask scheduler answered within "
+            f"{CONNECT_TIMEOUT_S:g} s ({type(error).__name__}: {error})"
+        ) from None
+
+
+def ignore_interrupts():
+    """A worker plugin that makes its worker process ignore SIGINT."""
+    from distributed import WorkerPlugin
+
+    class IgnoreInterrupts(WorkerPlugin):
+        name = "hgv-ignore-sigint"
+
+        def setup(self, worker) -> None:
+            import signal
+
+            try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+            except ValueError:  # not the worker's main thread: leave it
+                pass
+
+    return IgnoreInterrupts()
+
+
+def preload_enabled() -> tuple[bool, str]:
+    """Whether local workers are forked from a preloaded process, and why (not)."""
+    if os.environ.get("HGV_WORKER_PRELOAD", "1") == "0":
+        return False, "HGV_WORKER_PRELOAD=0"
+    import distributed
+    import distributed.utils
+
+    low, high = PRELOAD_DISTRIBUTED
+    if not _version_within(distributed.__version__, low, high):
+        return False, f"distributed {distributed.__version__} is outside {low}..{high}"
+    if not hasattr(distributed.utils, "get_mp_context"):
+        return False, "distributed.utils.get_mp_context is missing"
+    return True, f"forkserver (distributed {distributed.__version__})"
+
+
+def _version_within(version: str, low: str, high: str) -> bool:
+    def parts(text: str) -> tuple[int, ...]:
+        numbers = []
+        for piece in text.split(".")[:3]:
+            digits = "".join(c for c in piece if c.isdigit())
+            numbers.append(int(digits or 0))
+        return tuple(numbers)
+
+    return parts(low) <= parts(version) <= parts(high)
+
+
+@contextmanager
+def _start_method(preload: tuple[str, ...]) -> Iterator[None]:
+    """Inside, ``distributed`` starts worker processes from a forkserver that imported
+    ``preload`` (when :func:`preload_enabled`), else as it does by default."""
+    enabled, _ = preload_enabled()
+    if not enabled or not preload:
+        yield
+        return
+    import dask
+    import distributed.utils
+
+    with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
+        context = distributed.utils.get_mp_context()  # sets distributed's own preload list
+        context.set_forkserver_preload(["distributed", *preload])
+        yield
+
+
+#: ``distributed`` settings of the local cluster: no statistical profiling of the tasks (its
+#: thread samples every worker's stacks every 10 ms, for a dashboard nobody looks at here).
+LOCAL_SETTINGS = {"distributed.worker.profile.enabled": False}
+
+
+def _local(count: int, preload: tuple[str, ...]):
+    import dask
+    from distributed import Client, LocalCluster
+
+    with dask.config.set(LOCAL_SETTINGS), _start_method(preload):
+        cluster = LocalCluster(
+            n_workers=count,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address="127.0.0.1:0",  # its HTTP server on a free local port, not 8787
+            silence_logs=logging.ERROR,
+        )
+        try:
+            client = Client(cluster)
+            try:
+                register = getattr(client, "register_plugin", None)
+                (register or client.register_worker_plugin)(ignore_interrupts())
+                yield client
+            finally:
+                client.close()
+        finally:
+            cluster.close()

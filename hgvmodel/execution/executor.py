@@ -1,0 +1,405 @@
+"""Where the tasks of a study or a sweep run: one interface, two implementations.
+
+A task is a function and its arguments, plain picklable data; an argument may be the
+:class:`Handle` of an earlier task (or of a value given by :meth:`Executor.share`), which the
+task receives as that task's result. :meth:`Executor.completed` hands back each task's
+:class:`Completion` as it finishes. Two executors do this:
+
+* :class:`SerialExecutor` runs every task in this process, in the order submitted, when its
+  completion is asked for (tests, debugging, ``--workers 1``, the Python API without a
+  cluster);
+* :class:`DaskExecutor` submits them to a Dask ``distributed`` client: a local cluster or a
+  scheduler given by address (:mod:`~hgvmodel.execution.cluster`). The client (this process)
+  keeps every result; a worker needs no disk shared with it.
+
+The same task gives the same result on both: it receives the same arguments and runs the same
+code. What a task *publishes* while it runs (:func:`publish`: a stored record, a progress
+line) reaches the caller's ``on_publish`` as it happens on the serial executor, and with the
+task's completion on Dask; the warnings a Dask task raises are raised again here when its
+completion is handed back. A task that raises gives a completion with the error, after what
+it published; the tasks that take its result fail with the same error.
+
+Interrupts (under :func:`hgvmodel.interrupts.handle_signals`): on Dask the wait for tasks is a
+:func:`~hgvmodel.interrupts.deferred` region: a first SIGINT or SIGTERM cancels the tasks no
+worker has started, the running ones finish and are handed back, then
+:class:`~hgvmodel.errors.Interrupted` is raised; serially a task runs in this process, where
+its own deferred regions (a continuation step, a sweep point) decide.
+"""
+
+from __future__ import annotations
+
+import time
+import uuid
+import warnings
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager, nullcontext
+from contextvars import ContextVar
+from dataclasses import dataclass, field
+
+from hgvmodel import interrupts
+
+#: Where :func:`publish` sends an item in the running task (None: outside any task).
+_SINK: ContextVar[Callable[[object], None] | None] = ContextVar("hgv_task_sink", default=None)
+#: The executor of the study or sweep running in this process (:func:`current`).
+_CURRENT: ContextVar[Executor | None] = ContextVar("hgv_executor", default=None)
+
+#: How often the Dask executor looks for finished tasks and signals [s].
+POLL_S = 0.02
+
+
+def publish(item: object) -> None:
+    """Send ``item`` (picklable) from the running task to its caller's ``on_publish``; outside
+    a task, nothing."""
+    sink = _SINK.get()
+    if sink is not None:
+        sink(item)
+
+
+@dataclass(frozen=True)
+class Progress:
+    """A progress line published by a task (:func:`say`)."""
+
+    line: str
+
+
+def say(line: str) -> None:
+    """Publish a progress line; a progress callback for code that runs inside a task."""
+    publish(Progress(line))
+
+
+def active() -> Executor | None:
+    """The executor of the study or sweep running in this process (see :func:`using`), or
+    None."""
+    return _CURRENT.get()
+
+
+def current() -> Executor:
+    """The executor of the study or sweep running in this process (see :func:`using`), else
+    a new :class:`SerialExecutor`: analyses and studies ask it where to run their tasks."""
+    executor = _CURRENT.get()
+    return executor if executor is not None else SerialExecutor()
+
+
+@contextmanager
+def using(executor: Executor) -> Iterator[Executor]:
+    """Make ``executor`` what :func:`current` returns inside the block."""
+    token = _CURRENT.set(executor)
+    try:
+        yield executor
+    finally:
+        _CURRENT.reset(token)
+
+
+@dataclass(eq=False)
+class Handle:
+    """A submitted task (or a shared value): its key, and what the executor tracks."""
+
+    key: str
+    name: str  # the key the caller gave (without the run's token)
+    function: Callable | None = None
+    args: tuple = ()
+    on_publish: Callable[[object], None] | None = None
+    future: object = None  # the Dask future
+    done: bool = False
+    value: object = None
+    error: BaseException | None = None
+
+
+@dataclass(frozen=True)
+class Completion:
+    """A finished task: its value, or the error it raised (``cancelled``: it never ran)."""
+
+    handle: Handle
+    value: object = None
+    error: BaseException | None = None
+    cancelled: bool = False
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None and not self.cancelled
+
+
+@dataclass
+class TaskOutput:
+    """What a task run on a worker sends back: its value or error, what it published and the
+    warnings it raised (message, category, file, line)."""
+
+    value: object = None
+    error: BaseException | None = None
+    published: list = field(default_factory=list)
+    warnings: list[tuple] = field(default_factory=list)
+
+
+class TaskCancelled(Exception):
+    """A task that a first interrupt cancelled before any worker started it."""
+
+
+class Executor(ABC):
+    """Runs tasks (module docstring). ``workers``: how many tasks may run at once."""
+
+    workers: int = 1
+
+    def __init__(self) -> None:
+        self._token = uuid.uuid4().hex[:8]
+
+    def _handle(self, name: str, function=None, args=(), on_publish=None) -> Handle:
+        return Handle(f"hgv-{name}-{self._token}", name, function, args, on_publish)
+
+    @abstractmethod
+    def submit(
+        self,
+        function: Callable,
+        *args,
+        key: str,
+        on_publish: Callable[[object], None] | None = None,
+    ) -> Handle:
+        """Submit ``function(*args)`` (handles among ``args`` given as their results)."""
+
+    @abstractmethod
+    def share(self, value: object, *, key: str) -> Handle:
+        """``value`` as a handle that many tasks take (shipped once to each worker)."""
+
+    @abstractmethod
+    def completed(
+        self, handles: Iterable[Handle], *, finish_running: bool = False
+    ) -> Iterator[Completion]:
+        """Each of ``handles``' completions as its task finishes (serially: in submission
+        order). Warnings of a Dask task are raised again here. ``finish_running``: the
+        tasks store their results as they finish (a study's steps, a sweep's points), so a
+        first interrupt lets the running ones finish (module docstring); else it stops the
+        wait at once and the tasks not finished are cancelled."""
+
+    def map(self, function: Callable, items: list, *, key: str) -> list:
+        """``[function(item) for item in items]`` as tasks; the first error is raised."""
+        handles = [self.submit(function, item, key=f"{key}-{i}") for i, item in enumerate(items)]
+        return self.values(handles)
+
+    def values(self, handles: list[Handle]) -> list:
+        """The values of ``handles``, in order; the first error is raised (the tasks not
+        finished yet are cancelled first)."""
+        results = {}
+        for completion in self.completed(handles):
+            if not completion.ok:
+                self.cancel(handles)
+                raise completion.error or TaskCancelled(completion.handle.name)
+            results[completion.handle.key] = completion.value
+        return [results[handle.key] for handle in handles]
+
+    def prepare_workers(self, function: Callable, *args) -> None:  # noqa: B027
+        """Run ``function(*args)`` once on every worker (e.g. imports and a first small solve
+        before the tasks arrive); serially nothing (this process runs the tasks as they
+        come)."""
+
+    def cancel(self, handles: Iterable[Handle]) -> None:  # noqa: B027 -- serially nothing runs
+        """Cancel those of ``handles`` that have not run."""
+
+    def close(self) -> None:  # noqa: B027 -- nothing to close serially
+        """Release what the executor holds (the local cluster is closed by its owner)."""
+
+    def describe(self) -> dict:
+        """``{"executor": ..., "scheduler": ..., "workers": ...}`` for a manifest."""
+        return {"executor": "serial", "scheduler": None, "workers": 1}
+
+
+class SerialExecutor(Executor):
+    """Every task in this process, in submission order, when its completion is asked for."""
+
+    workers = 1
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._pending: list[Handle] = []
+
+    def submit(self, function, *args, key, on_publish=None) -> Handle:
+        handle = self._handle(key, function, args, on_publish)
+        self._pending.append(handle)
+        return handle
+
+    def share(self, value, *, key) -> Handle:
+        handle = self._handle(key)
+        handle.done, handle.value = True, value
+        return handle
+
+    def completed(self, handles, *, finish_running=False):
+        for handle in list(handles):
+            if not handle.done:
+                self._run_through(handle)
+            cancelled = isinstance(handle.error, TaskCancelled)
+            yield Completion(handle, handle.value, None if cancelled else handle.error, cancelled)
+
+    def _run_through(self, target: Handle) -> None:
+        """Run the pending tasks in submission order up to ``target``."""
+        while self._pending and not target.done:
+            self._run(self._pending.pop(0))
+
+    def _run(self, handle: Handle) -> None:
+        failed = next((a.error for a in handle.args if isinstance(a, Handle) and a.error), None)
+        if failed is None:
+            token = _SINK.set(handle.on_publish or _drop)
+            try:
+                handle.value = handle.function(*(_value_of(a) for a in handle.args))
+            except Exception as error:  # noqa: BLE001 -- handed back as the task's failure
+                handle.error = error
+            finally:
+                _SINK.reset(token)
+        else:
+            handle.error = failed
+        handle.done = True
+
+    def cancel(self, handles) -> None:
+        for handle in handles:
+            if not handle.done and handle in self._pending:
+                self._pending.remove(handle)
+                handle.done, handle.error = True, TaskCancelled(handle.name)
+
+
+def _drop(item: object) -> None:
+    return None
+
+
+def _value_of(argument):
+    if isinstance(argument, Handle):
+        if not argument.done:
+            raise RuntimeError(f"task {argument.name} used before it ran")
+        return argument.value
+    return argument
+
+
+class DaskExecutor(Executor):
+    """Tasks on a ``distributed.Client`` (:func:`~hgvmodel.execution.cluster.dask_client`)."""
+
+    def __init__(self, client) -> None:
+        super().__init__()
+        self.client = client
+
+    @property
+    def workers(self) -> int:
+        return max(1, len(self.client.scheduler_info().get("workers", {})))
+
+    def submit(self, function, *args, key, on_publish=None) -> Handle:
+        handle = self._handle(key, function, args, on_publish)
+        arguments = [a.future if isinstance(a, Handle) else a for a in args]
+        handle.future = self.client.submit(
+            run_on_worker, function, *arguments, key=handle.key, pure=False
+        )
+        return handle
+
+    def share(self, value, *, key) -> Handle:
+        # a task that returns the value, not scattered data: if the worker holding it dies,
+        # the scheduler computes it again from the task, which it keeps
+        handle = self._handle(key)
+        handle.future = self.client.submit(_shared, value, key=handle.key, pure=False)
+        return handle
+
+    def completed(self, handles, *, finish_running=False):
+        pending = {handle.future: handle for handle in handles}
+        region = interrupts.deferred("the tasks in flight") if finish_running else nullcontext()
+        try:
+            with region:
+                yield from self._wait(pending)
+        finally:  # an interrupt or an error here or in the caller: the rest is not wanted
+            if pending:
+                self.client.cancel(list(pending))
+
+    def _wait(self, pending: dict) -> Iterator[Completion]:
+        stopping = False
+        while pending:
+            finished = [future for future in pending if future.done()]
+            for future in finished:
+                yield self._completion(pending.pop(future))
+            if interrupts.requested() and not stopping:
+                stopping = True
+                running = executing_keys(self.client)
+                waiting = [f for f in pending if f.key not in running]
+                self.client.cancel(waiting)
+                for future in waiting:
+                    yield Completion(pending.pop(future), cancelled=True)
+            if not finished:
+                time.sleep(POLL_S)
+
+    def _completion(self, handle: Handle) -> Completion:
+        future = handle.future
+        if future.status != "finished":
+            error = future.exception() if future.status == "error" else None
+            return Completion(handle, error=error, cancelled=error is None)
+        output = future.result()
+        if not isinstance(output, TaskOutput):  # a shared value
+            return Completion(handle, output)
+        for item in output.published:
+            if handle.on_publish is not None:
+                handle.on_publish(item)
+        for message, category, filename, lineno in output.warnings:
+            warnings.warn_explicit(message, category, filename, lineno)
+        return Completion(handle, output.value, output.error)
+
+    def prepare_workers(self, function, *args) -> None:
+        self.client.run(function, *args)
+
+    def cancel(self, handles) -> None:
+        futures = [h.future for h in handles if h.future is not None and not h.future.done()]
+        if futures:
+            self.client.cancel(futures)
+
+    def describe(self) -> dict:
+        return {
+            "executor": "dask",
+            "scheduler": self.client.scheduler.address,
+            "workers": self.workers,
+        }
+
+
+def _shared(value):
+    return value
+
+
+def run_on_worker(function: Callable, *args) -> TaskOutput:
+    """On a Dask worker: ``function(*args)`` with the :class:`TaskOutput` of earlier tasks
+    among ``args`` given as their values (their error raised again: a task whose input failed
+    fails with the same error), what it publishes and its warnings recorded."""
+    output = TaskOutput()
+    token = _SINK.set(output.published.append)
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                output.value = function(*(_output_value(a) for a in args))
+            except Exception as error:  # noqa: BLE001 -- sent back with what was published
+                output.error = error
+        output.warnings = [
+            (str(w.message), w.category, w.filename, w.lineno) for w in _unique(caught)
+        ]
+    finally:
+        _SINK.reset(token)
+    return output
+
+
+def _output_value(argument):
+    if isinstance(argument, TaskOutput):
+        if argument.error is not None:
+            raise argument.error
+        return argument.value
+    return argument
+
+
+def _unique(caught: list) -> list:
+    """Each warning once (message, category, place), as the default filter shows them."""
+    seen, unique = set(), []
+    for item in caught:
+        signature = (str(item.message), item.category, item.filename, item.lineno)
+        if signature not in seen:
+            seen.add(signature)
+            unique.append(item)
+    return unique
+
+
+def _executing(dask_worker) -> list[str]:
+    return [str(task.key) for task in dask_worker.state.executing]
+
+
+def executing_keys(client) -> set[str]:
+    """Keys of the tasks the workers are executing now (not those queued on them)."""
+    try:
+        return {key for keys in client.run(_executing).values() for key in keys}
+    except Exception:  # noqa: BLE001 -- an older distributed: what the scheduler assigned
+        return {str(key) for keys in client.processing().values() for key in keys}
