@@ -136,3 +136,6 @@ class FingerprintError(TypeError):
         self.reason = reason
         name = f"{value_type.__module__}.{value_type.__qualname__}"
         super().__init__(f"cannot fingerprint a {name} (at {where}): {reason}")
+
+    def __reduce__(self):  # picklable: a task on another process may raise it
+        return type(self), (self.value_type, self.where, self.reason)

@@ -88,7 +88,8 @@ def test_a_signal_lets_the_running_chains_finish_and_the_rerun_resumes(
     lines = stderr.strip().splitlines()
     name = signal.Signals(number).name
     assert len(lines) == 2, stderr
-    assert lines[0].startswith(f"hgv: {name}: stopping after each chain in flight is stored")
+    note = "stopping after the point in flight of each running chain is stored"
+    assert lines[0].startswith(f"hgv: {name}: {note}")
     assert lines[1].startswith(f"hgv: interrupted by {name}; the finished points are stored")
     assert lines[1].endswith(
         f"resume with: hgv sweep {spec} --out {tmp_path} --accept-unverified --workers 2"

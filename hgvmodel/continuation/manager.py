@@ -84,12 +84,18 @@ class ContinuationManager:
         self.models = ModelPool(self.outcomes, keep_models=self.keep_models)
 
     def run(
-        self, steps: list[Step], after_step: Callable[[StepOutcome], object] | None = None
+        self,
+        steps: list[Step],
+        after_step: Callable[[StepOutcome], object] | None = None,
+        stop: Callable[[], bool] | None = None,
     ) -> list[StepOutcome]:
         """Run ``steps`` after those already run (which they may name as seeds); every
         outcome so far. ``after_step(outcome)``, if given, is called as each step's outcome
-        is recorded (e.g. to post-process it elsewhere while the next step runs)."""
+        is recorded (e.g. to post-process it elsewhere while the next step runs); ``stop()``,
+        if given, is asked before each step: true leaves the rest of the steps unrun (a run
+        that is being interrupted, :func:`hgvmodel.execution.stop_requested`)."""
         require_callable("ContinuationManager.run after_step", after_step)
+        require_callable("ContinuationManager.run stop", stop)
         _check_steps(steps, [outcome.name for outcome in self.outcomes])
         previous = self.outcomes[-1].name if self.outcomes else None
         for step in steps:
@@ -98,6 +104,8 @@ class ContinuationManager:
                 self.models.expect(seed)
             previous = step.name
         for step in steps:
+            if stop is not None and stop():
+                break
             outcome = self.run_step(step)
             if after_step is not None:
                 after_step(outcome)

@@ -16,6 +16,7 @@ from hgvmodel.execution.executor import (
     current,
     publish,
     say,
+    stop_requested,
     using,
 )
 
@@ -32,6 +33,7 @@ __all__ = [
     "executor_for",
     "publish",
     "say",
+    "stop_requested",
     "usable_cpus",
     "using",
 ]

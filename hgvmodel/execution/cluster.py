@@ -5,8 +5,8 @@ sweep``) call: ``scheduler`` (an address, or a ``distributed.Client`` that stays
 the tasks on that cluster's workers; else ``workers=1`` runs them in this process
 (:class:`~.executor.SerialExecutor`) and ``workers=N`` on a ``LocalCluster`` of ``N``
 single-threaded worker processes, started here and closed when the run ends, however it
-ends. The local cluster's workers ignore SIGINT (a worker plugin, so a restarted worker too):
-a Ctrl-C reaches the whole process group, and the client decides what stops.
+ends. The local cluster's workers ignore SIGINT and SIGTERM (a worker plugin, so a restarted
+worker too): a Ctrl-C reaches the whole process group, and the client decides what stops.
 
 A local cluster's workers are forked from one process that imported the modelling and solver
 stack once (multiprocessing's *forkserver*, its preload list extended with the modules the
@@ -72,11 +72,13 @@ def executor_for(
         with using(SerialExecutor()) as executor:
             yield executor
         return
-    with (
-        dask_client(scheduler, count, preload=preload) as client,
-        using(DaskExecutor(client)) as executor,
-    ):
-        yield executor
+    with dask_client(scheduler, count, preload=preload) as client:
+        executor = DaskExecutor(client)
+        try:
+            with using(executor):
+                yield executor
+        finally:
+            executor.close()
 
 
 @contextmanager
@@ -116,17 +118,21 @@ def _connect(address: str):
 
 
 def ignore_interrupts():
-    """A worker plugin that makes its worker process ignore SIGINT."""
+    """A worker plugin that makes its worker process ignore SIGINT and SIGTERM: a Ctrl-C, or
+    a batch system's SIGTERM, reaches the whole process group, and the run lets the step in
+    flight finish on its worker before it closes the cluster (a worker whose run died exits
+    by itself: ``distributed`` ties it to its nanny, in the run's process)."""
     from distributed import WorkerPlugin
 
     class IgnoreInterrupts(WorkerPlugin):
-        name = "hgv-ignore-sigint"
+        name = "hgv-ignore-interrupts"
 
         def setup(self, worker) -> None:
             import signal
 
             try:
                 signal.signal(signal.SIGINT, signal.SIG_IGN)
+                signal.signal(signal.SIGTERM, signal.SIG_IGN)
             except ValueError:  # not the worker's main thread: leave it
                 pass
 
@@ -172,7 +178,7 @@ def _start_method(preload: tuple[str, ...]) -> Iterator[None]:
 
     with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
         context = distributed.utils.get_mp_context()  # sets distributed's own preload list
-        context.set_forkserver_preload(["distributed", *preload])
+        context.set_forkserver_preload(["hgvmodel.execution.forkserver", "distributed", *preload])
         yield
 
 
@@ -191,7 +197,7 @@ def _local(count: int, preload: tuple[str, ...]):
             threads_per_worker=1,
             processes=True,
             dashboard_address="127.0.0.1:0",  # its HTTP server on a free local port, not 8787
-            silence_logs=logging.ERROR,
+            silence_logs=logging.CRITICAL,  # hgv reports what fails, in one line
         )
         try:
             client = Client(cluster)

@@ -14,20 +14,26 @@ task receives as that task's result. :meth:`Executor.completed` hands back each 
 
 The same task gives the same result on both: it receives the same arguments and runs the same
 code. What a task *publishes* while it runs (:func:`publish`: a stored record, a progress
-line) reaches the caller's ``on_publish`` as it happens on the serial executor, and with the
-task's completion on Dask; the warnings a Dask task raises are raised again here when its
-completion is handed back. A task that raises gives a completion with the error, after what
-it published; the tasks that take its result fail with the same error.
+line) reaches the caller's ``on_publish`` as it happens, on Dask too: each item is sent on a
+Dask event topic of the run as it is published, and again with the task's result, so that
+one lost on the way is handed on when the task completes (each item once, in order). The
+warnings a Dask task raises are raised again here when its completion is handed back. A task
+that raises gives a completion with the error, after what it published; the tasks that take
+its result fail with the same error.
 
-Interrupts (under :func:`hgvmodel.interrupts.handle_signals`): on Dask the wait for tasks is a
-:func:`~hgvmodel.interrupts.deferred` region: a first SIGINT or SIGTERM cancels the tasks no
-worker has started, the running ones finish and are handed back, then
-:class:`~hgvmodel.errors.Interrupted` is raised; serially a task runs in this process, where
-its own deferred regions (a continuation step, a sweep point) decide.
+Interrupts (under :func:`hgvmodel.interrupts.handle_signals`): serially a task runs in this
+process, where its own deferred regions (a continuation step, a sweep point) decide. On Dask,
+a wait for tasks that store their results as they go (``completed(...,
+finish_running=...)``) is a :func:`~hgvmodel.interrupts.deferred` region: a first SIGINT or
+SIGTERM cancels the tasks no worker has started and asks the running ones to stop after the
+piece of work in flight (:func:`stop_requested`, which they check between pieces); they end
+early with what they did, are handed back, and then
+:class:`~hgvmodel.errors.Interrupted` is raised.
 """
 
 from __future__ import annotations
 
+import queue
 import time
 import uuid
 import warnings
@@ -46,6 +52,17 @@ _CURRENT: ContextVar[Executor | None] = ContextVar("hgv_executor", default=None)
 
 #: How often the Dask executor looks for finished tasks and signals [s].
 POLL_S = 0.02
+
+
+#: Where :func:`stop_requested` looks in the running task (None: nothing asks it to stop).
+_STOP: ContextVar[Callable[[], bool] | None] = ContextVar("hgv_task_stop", default=None)
+
+
+def stop_requested() -> bool:
+    """Inside a task: whether the run asks it to stop after its piece of work in flight (a
+    first interrupt on Dask; serially the interrupt handling of this process decides)."""
+    check = _STOP.get()
+    return check is not None and check()
 
 
 def publish(item: object) -> None:
@@ -162,13 +179,14 @@ class Executor(ABC):
 
     @abstractmethod
     def completed(
-        self, handles: Iterable[Handle], *, finish_running: bool = False
+        self, handles: Iterable[Handle], *, finish_running: str | None = None
     ) -> Iterator[Completion]:
         """Each of ``handles``' completions as its task finishes (serially: in submission
-        order). Warnings of a Dask task are raised again here. ``finish_running``: the
-        tasks store their results as they finish (a study's steps, a sweep's points), so a
-        first interrupt lets the running ones finish (module docstring); else it stops the
-        wait at once and the tasks not finished are cancelled."""
+        order). Warnings of a Dask task are raised again here. ``finish_running``: what the
+        tasks store as they go ("the step in flight": a study's steps, a sweep's points),
+        for the note a first interrupt prints; it then lets the running tasks end their
+        piece in flight (module docstring). Without it an interrupt stops the wait at once
+        and the tasks not finished are cancelled."""
 
     def map(self, function: Callable, items: list, *, key: str) -> list:
         """``[function(item) for item in items]`` as tasks; the first error is raised."""
@@ -221,7 +239,7 @@ class SerialExecutor(Executor):
         handle.done, handle.value = True, value
         return handle
 
-    def completed(self, handles, *, finish_running=False):
+    def completed(self, handles, *, finish_running=None):
         for handle in list(handles):
             if not handle.done:
                 self._run_through(handle)
@@ -267,11 +285,20 @@ def _value_of(argument):
 
 
 class DaskExecutor(Executor):
-    """Tasks on a ``distributed.Client`` (:func:`~hgvmodel.execution.cluster.dask_client`)."""
+    """Tasks on a ``distributed.Client`` (:func:`~hgvmodel.execution.cluster.dask_client`).
+
+    What the run's tasks publish travels on a Dask event topic of its own, received on the
+    client's thread and handed on in the waiting thread; its stop request is a
+    ``distributed.Event``."""
 
     def __init__(self, client) -> None:
         super().__init__()
         self.client = client
+        self.topic = f"hgv-progress-{self._token}"
+        self._received: queue.SimpleQueue = queue.SimpleQueue()
+        self._handles: dict[str, Handle] = {}
+        self._handed: dict[str, set[int]] = {}  # task key -> numbers of the items handed on
+        client.subscribe_topic(self.topic, self._received.put)
 
     @property
     def workers(self) -> int:
@@ -280,9 +307,11 @@ class DaskExecutor(Executor):
     def submit(self, function, *args, key, on_publish=None) -> Handle:
         handle = self._handle(key, function, args, on_publish)
         arguments = [a.future if isinstance(a, Handle) else a for a in args]
+        channel = (self.topic, f"{self.topic}-stop")
         handle.future = self.client.submit(
-            run_on_worker, function, *arguments, key=handle.key, pure=False
+            run_on_worker, function, channel, *arguments, key=handle.key, pure=False
         )
+        self._handles[handle.key] = handle
         return handle
 
     def share(self, value, *, key) -> Handle:
@@ -292,9 +321,9 @@ class DaskExecutor(Executor):
         handle.future = self.client.submit(_shared, value, key=handle.key, pure=False)
         return handle
 
-    def completed(self, handles, *, finish_running=False):
+    def completed(self, handles, *, finish_running=None):
         pending = {handle.future: handle for handle in handles}
-        region = interrupts.deferred("the tasks in flight") if finish_running else nullcontext()
+        region = interrupts.deferred(finish_running) if finish_running else nullcontext()
         try:
             with region:
                 yield from self._wait(pending)
@@ -305,6 +334,7 @@ class DaskExecutor(Executor):
     def _wait(self, pending: dict) -> Iterator[Completion]:
         stopping = False
         while pending:
+            self._hand_on_received()
             finished = [future for future in pending if future.done()]
             for future in finished:
                 yield self._completion(pending.pop(future))
@@ -313,10 +343,38 @@ class DaskExecutor(Executor):
                 running = executing_keys(self.client)
                 waiting = [f for f in pending if f.key not in running]
                 self.client.cancel(waiting)
+                self._ask_to_stop()
                 for future in waiting:
                     yield Completion(pending.pop(future), cancelled=True)
             if not finished:
                 time.sleep(POLL_S)
+        self._hand_on_received()
+
+    def _hand_on_received(self) -> None:
+        """Hand the items received on the topic so far to their tasks' ``on_publish``."""
+        import cloudpickle
+
+        while True:
+            try:
+                _, (key, number, data) = self._received.get_nowait()
+            except queue.Empty:
+                return
+            self._hand_on(key, number, lambda data=data: cloudpickle.loads(data))
+
+    def _hand_on(self, key: str, number: int, item: Callable[[], object]) -> None:
+        """Item ``number`` of task ``key`` to its ``on_publish``, unless handed on already."""
+        handed = self._handed.setdefault(key, set())
+        handle = self._handles.get(key)
+        if number in handed or handle is None:
+            return
+        handed.add(number)
+        if handle.on_publish is not None:
+            handle.on_publish(item())
+
+    def _ask_to_stop(self) -> None:
+        from distributed import Event
+
+        Event(f"{self.topic}-stop", client=self.client).set()
 
     def _completion(self, handle: Handle) -> Completion:
         future = handle.future
@@ -326,9 +384,9 @@ class DaskExecutor(Executor):
         output = future.result()
         if not isinstance(output, TaskOutput):  # a shared value
             return Completion(handle, output)
-        for item in output.published:
-            if handle.on_publish is not None:
-                handle.on_publish(item)
+        self._hand_on_received()
+        for number, item in enumerate(output.published):  # those the topic has not brought
+            self._hand_on(handle.key, number, lambda item=item: item)
         for message, category, filename, lineno in output.warnings:
             warnings.warn_explicit(message, category, filename, lineno)
         return Completion(handle, output.value, output.error)
@@ -340,6 +398,12 @@ class DaskExecutor(Executor):
         futures = [h.future for h in handles if h.future is not None and not h.future.done()]
         if futures:
             self.client.cancel(futures)
+
+    def close(self) -> None:
+        try:
+            self.client.unsubscribe_topic(self.topic)
+        except Exception:  # noqa: BLE001 -- the client may be closing already
+            pass
 
     def describe(self) -> dict:
         return {
@@ -353,12 +417,26 @@ def _shared(value):
     return value
 
 
-def run_on_worker(function: Callable, *args) -> TaskOutput:
+def run_on_worker(function: Callable, channel: tuple[str, str], *args) -> TaskOutput:
     """On a Dask worker: ``function(*args)`` with the :class:`TaskOutput` of earlier tasks
     among ``args`` given as their values (their error raised again: a task whose input failed
-    fails with the same error), what it publishes and its warnings recorded."""
+    fails with the same error), what it publishes and its warnings recorded. ``channel``:
+    the run's topic (each item published is sent there at once, numbered) and the name of
+    its stop event (:func:`stop_requested`)."""
+    import cloudpickle
+    from distributed import Event, get_worker
+
     output = TaskOutput()
-    token = _SINK.set(output.published.append)
+    worker = get_worker()
+    key = str(worker.get_current_task())
+    topic, stop = channel
+
+    def sink(item: object) -> None:
+        worker.log_event(topic, (key, len(output.published), cloudpickle.dumps(item)))
+        output.published.append(item)
+
+    token = _SINK.set(sink)
+    stop_token = _STOP.set(Event(stop).is_set)
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
@@ -370,6 +448,7 @@ def run_on_worker(function: Callable, *args) -> TaskOutput:
             (str(w.message), w.category, w.filename, w.lineno) for w in _unique(caught)
         ]
     finally:
+        _STOP.reset(stop_token)
         _SINK.reset(token)
     return output
 

@@ -200,7 +200,7 @@ def _solve_steps(
         jobs.append(handle)
         jobs.append(executor.submit(finish_steps, handle, store is not None, key=f"{key}-check"))
     values = {}
-    for completion in executor.completed(jobs, finish_running=True):
+    for completion in executor.completed(jobs, finish_running="the step in flight"):
         if completion.error is not None:
             executor.cancel(jobs)
             raise completion.error

@@ -21,7 +21,7 @@ from hgvmodel.analysis.verification import Verification, verify
 from hgvmodel.continuation import ContinuationManager, Step, StepKind, StepOutcome
 from hgvmodel.continuation.store import DocumentStore
 from hgvmodel.errors import KeyMismatchError
-from hgvmodel.execution import say
+from hgvmodel.execution import say, stop_requested
 from hgvmodel.fingerprint import fingerprint, registered_plugins
 from hgvmodel.solver import SolverOptions
 from hgvmodel.storage import csv_bytes
@@ -74,11 +74,11 @@ def run_segment(task: SegmentTask, parent: SegmentResult | None) -> SegmentResul
         seed, key = parent.seed_for(task.seed)
         manager.outcomes.append(seed)
         manager.keys[seed.name] = key
-    manager.run(list(task.steps))
+    manager.run(list(task.steps), stop=stop_requested)  # an interrupted run: the steps so far
     names = [step.name for step in task.steps]
     return SegmentResult(
         outcomes={o.name: replace(o, model=None) for o in manager.outcomes if o.name in names},
-        keys={name: manager.keys.get(name) for name in names},
+        keys={name: manager.keys[name] for name in names if name in manager.keys},
     )
 
 

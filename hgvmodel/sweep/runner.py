@@ -303,7 +303,10 @@ class _Run:
             key = f"sweep-{self.sweep.name}-chain-{task.points[0].chain}"
             handle = executor.submit(run_chain, task, argument, key=key, on_publish=self._point)
             handles[handle] = task
-        for completion in executor.completed(list(handles), finish_running=True):
+        waiting = executor.completed(
+            list(handles), finish_running="the point in flight of each running chain"
+        )
+        for completion in waiting:
             if completion.cancelled and not self.cancelled:
                 self.say("sweep: the chains not started are cancelled")
             self.cancelled += completion.cancelled

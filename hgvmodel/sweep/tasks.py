@@ -26,7 +26,7 @@ from hgvmodel.analysis.verification import verify
 from hgvmodel.continuation import ContinuationManager, RetryPolicy, Solve, StepKind, StepOutcome
 from hgvmodel.continuation.store import encode_outcome
 from hgvmodel.errors import KeyMismatchError
-from hgvmodel.execution import publish
+from hgvmodel.execution import publish, stop_requested
 from hgvmodel.interrupts import deferred
 from hgvmodel.problem import GlideProblem
 from hgvmodel.solver import SolverOptions
@@ -125,6 +125,8 @@ def run_chain(task: ChainTask, seed: StepOutcome | None = None) -> int:
         manager.keys[seed.name] = task.seed_key
         previous = seed.name
     for point in task.points:
+        if stop_requested():  # an interrupted run: the points so far
+            break
         with deferred("the point in flight"):
             if previous is not None:
                 manager.models.expect(previous)  # the point takes its seed's model, no clone

@@ -1,0 +1,18 @@
+"""The first module a local cluster's forkserver imports (:mod:`~hgvmodel.execution.cluster`):
+it makes that process, and so every worker forked from it, ignore SIGTERM. A batch system's
+SIGTERM (or ``kill -TERM -PGID``) reaches the whole process group; the forkserver dying of it
+would look to ``distributed`` as if every worker it forked had exited, and the run could not
+let its steps in flight finish. The forkserver still ends with the run (when the run's end
+of its pipe closes), and so do its workers. SIGINT it ignores already (multiprocessing's own
+setting). Imported anywhere but in a forkserver, it does nothing."""
+
+import signal
+import sys
+
+
+def _in_a_forkserver() -> bool:
+    return "multiprocessing.forkserver" in sys.modules and sys.argv[:1] == ["-c"]
+
+
+if _in_a_forkserver():
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
