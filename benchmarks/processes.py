@@ -89,5 +89,6 @@ def answer(run: dict) -> dict:
 
 
 def manifest_timings(folder: Path) -> dict:
-    """``timings_s`` of the manifest a study wrote to ``folder``."""
-    return json.loads((folder / "manifest.json").read_text())["timings_s"]
+    """``timings_s`` of the manifest a study wrote to ``folder`` (a record: its payload)."""
+    document = json.loads((folder / "manifest.json").read_text())
+    return document.get("payload", document)["timings_s"]

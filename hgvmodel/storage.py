@@ -101,6 +101,33 @@ def csv_bytes(frame: pd.DataFrame) -> bytes:
     return frame.to_csv(index=False, float_format="%.10g").encode("utf-8")
 
 
+def parquet_bytes(frame: pd.DataFrame) -> bytes:
+    """``frame`` as the bytes of a Parquet file (pyarrow)."""
+    import io
+
+    buffer = io.BytesIO()
+    frame.to_parquet(buffer, engine="pyarrow", index=False)
+    return buffer.getvalue()
+
+
+def read_parquet_bytes(data: bytes) -> pd.DataFrame:
+    import io
+
+    import pandas as pd
+
+    return pd.read_parquet(io.BytesIO(data), engine="pyarrow")
+
+
+#: The files of every trajectory table hgvmodel writes (a study's step, a sweep's point),
+#: both from the same frame: Parquet for programs, CSV for people and spreadsheets.
+TRAJECTORY_FILES = ("trajectory.parquet", "trajectory.csv")
+
+
+def trajectory_files(frame: pd.DataFrame) -> dict[str, bytes]:
+    """``{file name: bytes}`` of a trajectory table (:data:`TRAJECTORY_FILES`)."""
+    return {"trajectory.parquet": parquet_bytes(frame), "trajectory.csv": csv_bytes(frame)}
+
+
 def atomic_write_csv(path: Path, frame: pd.DataFrame) -> Path:
     return atomic_write_bytes(path, csv_bytes(frame))
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import errno
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -26,8 +27,8 @@ import pytest
 from hgvmodel_studies import shuttle
 
 from hgvmodel.cli import main
-from hgvmodel.continuation.store import _checksum
 from hgvmodel.errors import StorageError, StoredStepWarning, StoredTableWarning
+from hgvmodel.records import encode_record
 from hgvmodel.study import run_study
 
 pytestmark = [pytest.mark.solver, pytest.mark.slow]
@@ -90,10 +91,10 @@ def assert_same_as_clean(folder: Path, clean: Path) -> None:
             err_msg=name,
         )
     record = json.loads((folder / "manifest.json").read_text())
-    assert record["succeeded"] is True
+    assert record["record"] == "manifest" and record["payload"]["succeeded"] is True
     from hgvmodel.storage import checksum
 
-    for name, digest in record["checksums"].items():
+    for name, digest in record["files"].items():
         assert checksum((folder / name).read_bytes()) == digest, name
 
 
@@ -416,8 +417,7 @@ def _rewrite_payload(path: Path, change) -> None:
     the checksum cannot catch)."""
     document = json.loads(path.read_text())
     change(document["payload"])
-    document["checksum"] = _checksum(document["payload"])
-    path.write_text(json.dumps(document))
+    path.write_text(encode_record(document["record"], document["format"], document["payload"]))
 
 
 STEP_DAMAGE = {
@@ -479,9 +479,9 @@ def test_a_damaged_analysis_table_is_detected_recomputed_and_never_reported(
     "damage",
     [
         lambda p: p.write_text('{"key": 1'),
-        lambda p: p.write_text(p.read_text().replace('"format": 2', '"format": 1')),
+        lambda p: p.write_text(re.sub(r'"format": \d+', '"format": 1', p.read_text())),
         lambda p: p.write_text(
-            p.read_text().replace('"betts_comparison": "', '"betts_comparison": "0')
+            p.read_text().replace('"betts_comparison.csv": "', '"betts_comparison.csv": "0')
         ),
     ],
     ids=["truncated", "other format", "edited checksum"],

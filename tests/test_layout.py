@@ -23,6 +23,7 @@ LAYERS = (
         "units",
         "lean_imports",
         "storage",
+        "records",
         "interrupts",
         "registry",
         "fingerprint",

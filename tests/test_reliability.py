@@ -139,7 +139,7 @@ def test_cli_exits_1_with_a_partial_result(tmp_path, capsys):
     assert "did not converge: impossible" in capsys.readouterr().err
     summary = (tmp_path / "summary.csv").read_text()
     assert "locally_infeasible" in summary or "restoration_failed" in summary
-    assert json.loads((tmp_path / "manifest.json").read_text())["succeeded"] is False
+    assert json.loads((tmp_path / "manifest.json").read_text())["payload"]["succeeded"] is False
 
 
 @pytest.mark.slow
@@ -288,7 +288,8 @@ def test_max_solve_seconds_is_a_budget_for_the_step_and_its_retries(tmp_path):
     (outcome,) = result.outcomes
     assert not outcome.converged
     assert [attempt["status"] for attempt in outcome.attempts] == ["time_limit"]
-    assert json.loads((tmp_path / "manifest.json").read_text())["max_solve_seconds"] == 1e-3
+    manifest = json.loads((tmp_path / "manifest.json").read_text())["payload"]
+    assert manifest["max_solve_seconds"] == 1e-3
 
 
 def _lock_file(folder, pid: int) -> None:

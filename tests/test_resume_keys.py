@@ -300,7 +300,7 @@ def _study(out, *extra) -> str:
 
 
 def _resumed(out) -> dict[str, bool]:
-    steps = json.loads((out / "manifest.json").read_text())["steps"]
+    steps = json.loads((out / "manifest.json").read_text())["payload"]["steps"]
     return {step["name"]: step["resumed"] for step in steps}
 
 

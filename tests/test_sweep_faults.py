@@ -98,7 +98,7 @@ def test_a_signal_lets_the_running_chains_finish_and_the_rerun_resumes(
     stored = sorted(p.parent.name for p in (tmp_path / "points").glob("*/row.json"))
     for name in stored:  # every stored point is whole
         record = json.loads((tmp_path / "points" / name / "row.json").read_text())
-        assert record["row"]["converged"] is True
+        assert record["payload"]["row"]["converged"] is True
     again = subprocess.run(_command(spec, tmp_path), capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stdout + again.stderr
     assert f"{len(stored)} stored points reused" in again.stdout
@@ -107,7 +107,7 @@ def test_a_signal_lets_the_running_chains_finish_and_the_rerun_resumes(
 
 def _edit_row(path: Path) -> None:
     record = json.loads(path.read_text())
-    record["row"]["final_latitude_deg"] = 99.9
+    record["payload"]["row"]["final_latitude_deg"] = 99.9
     path.write_text(json.dumps(record))
 
 

@@ -180,7 +180,7 @@ def test_files_on_disk(thesis):
         assert frame["time_s"].iloc[-1] == pytest.approx(outcome.trajectory.final_time)
     for name in ("fig25_altitude", "fig26_ground_track", "fig27_bank", "fig28_speed"):
         assert (out / "figures" / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    manifest = json.loads((out / "manifest.json").read_text())
+    manifest = json.loads((out / "manifest.json").read_text())["payload"]
     assert manifest["succeeded"] is True
     assert [step["status"] for step in manifest["steps"]][1:] == ["optimal"] * 3
     assert "pyomo" in manifest["versions"]

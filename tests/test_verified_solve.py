@@ -127,7 +127,7 @@ def test_a_study_marks_each_step_and_warns_naming_the_unverified(tmp_path):
     assert pd.isna(summary.loc["guess", "verified"])  # a propagation is not a solution
     solved = summary.loc[["free", "heat load", "heat load 6"]]
     assert (solved["verified"] == (solved["verify_max_state_error"] <= VERIFY_TOLERANCE)).all()
-    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    manifest = json.loads((tmp_path / "manifest.json").read_text())["payload"]
     assert manifest["unverified"] == ["heat load 6"] and manifest["verify_tolerance"] == 1e-2
     assert [s["verified"] for s in manifest["steps"]] == [None, True, True, False]
     assert repr(result) == "StudyResult('mixed': 4 steps, 4 converged, 1 unverified, 0 tables)"
@@ -173,7 +173,7 @@ def test_hgv_sweep_exits_1_for_an_unverified_point_unless_accepted(tmp_path, cap
     assert "p00000 (error 0.03" in error
     table = pd.read_csv(out / "sweep.csv")
     assert table["verified"].tolist() == [False] and table["verify_max_state_error"][0] > 0.02
-    assert json.loads((out / "sweep.json").read_text())["unverified"] == ["p00000"]
+    assert json.loads((out / "sweep.json").read_text())["payload"]["unverified"] == ["p00000"]
     # the stored point is reused and still reported; accepted, the exit code is 0
     assert main(["sweep", str(spec), "--out", str(out), "--accept-unverified"]) == 0
     assert "(accepted): p00000" in capsys.readouterr().out

@@ -17,8 +17,6 @@ reported and the step is recomputed.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import re
 import warnings
 from dataclasses import asdict, dataclass, fields, replace
@@ -33,11 +31,14 @@ from hgvmodel.errors import StoredStepWarning
 from hgvmodel.execution.executor import publish
 from hgvmodel.fingerprint import fingerprint
 from hgvmodel.problem import GlideProblem
+from hgvmodel.records import decode_record, encode_record
 from hgvmodel.solver import Multipliers, SolveResult, SolveStatus
 from hgvmodel.storage import atomic_write_text
 from hgvmodel.trajectory import PhasedTrajectory, Trajectory
 
-FORMAT = 2  # 2: path-constraint rows live in a block per constraint (multiplier names)
+#: The kind and format of a stored step's record (:mod:`hgvmodel.records`); format 3: the
+#: one record format of every stored result.
+RECORD, FORMAT = "step", 3
 
 
 def step_key(subject: object, seed_key: str, solver_options: object) -> str:
@@ -64,10 +65,6 @@ def solve_subject(problem: GlideProblem, refine: object = None) -> dict:
 def folder_name(index: int, name: str) -> str:
     slug = re.sub(r"[^A-Za-z0-9]+", "_", name).strip("_").lower()
     return f"{index:02d}_{slug}"
-
-
-def _checksum(payload: dict) -> str:
-    return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
 
 
 def _trajectory_payload(trajectory: Trajectory) -> dict:
@@ -147,8 +144,7 @@ def encode_outcome(outcome: StepOutcome, key: str) -> str:
         else None,
         "solve": _solve_payload(outcome.solve),
     }
-    document = {"format": FORMAT, "checksum": _checksum(payload), "payload": payload}
-    return json.dumps(document)
+    return encode_record(RECORD, FORMAT, payload)
 
 
 class StepStore:
@@ -187,7 +183,10 @@ class StepStore:
         path = self.path(index, name)
         if self.fresh or not path.exists():
             return None
-        return path.read_text()
+        try:  # bytes that are not UTF-8 become text that is no record: reported as damaged
+            return path.read_bytes().decode("utf-8", errors="replace")
+        except OSError as error:  # the same: reported by load() where the step runs
+            return f"(unreadable: {error.strerror or error})"
 
     def load_outcome(
         self,
@@ -241,15 +240,7 @@ class StepStore:
             text = self.read_document(index, name)
             if text is None:
                 return None
-            document = json.loads(text)
-            payload = document["payload"]
-            if document.get("format") != FORMAT:
-                raise ValueError(
-                    f"written in format {document.get('format')!r} by another hgvmodel version; "
-                    f"this one reads format {FORMAT}"
-                )
-            if _checksum(payload) != document.get("checksum"):
-                raise ValueError("checksum mismatch")
+            payload = decode_record(text, RECORD, FORMAT).payload
             if payload["key"] != key:
                 return None  # configuration changed: recompute silently
             record = dict(payload)

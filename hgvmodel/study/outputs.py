@@ -2,18 +2,18 @@
 and the manifest, each written atomically (the figures and the report:
 :mod:`hgvmodel.study.products`).
 
-Integrity: ``tables/analyses.json`` records the SHA-256 of every analysis table and a
-checksum of itself, and ``manifest.json`` the SHA-256 of every table the run wrote
-(``summary.csv``, ``tables/*.csv``, ``steps/*/trajectory.csv``). A table that is read back
--- the analyses' cache, the summary a partial ``--steps`` run merges into -- is used only if
-it matches: an edited, truncated or garbage table is reported
-(:class:`~hgvmodel.errors.StoredTableWarning`, naming the file) and recomputed.
+Integrity: ``tables/analyses.json`` and ``manifest.json`` are records
+(:mod:`hgvmodel.records`): the first vouches for the analysis tables (their SHA-256, under
+the analyses' key), the second for every table the run wrote (``summary.csv``, ``tables/*.csv``,
+``steps/*/trajectory.*``). A table that is read back -- the analyses' cache, the summary a
+partial ``--steps`` run merges into -- is used only if it matches: an edited, truncated or
+garbage table or record is reported (:class:`~hgvmodel.errors.StoredTableWarning`, naming
+the file) and recomputed.
 """
 
 from __future__ import annotations
 
 import io
-import json
 import platform
 import sys
 import warnings
@@ -25,17 +25,22 @@ from typing import TYPE_CHECKING
 from hgvmodel.analysis.verification import VERIFY_TOLERANCE
 from hgvmodel.continuation.store import StepStore
 from hgvmodel.errors import StoredTableWarning
+from hgvmodel.records import DamagedRecord, read_record, write_record
 from hgvmodel.storage import (
     atomic_write_bytes,
-    atomic_write_json,
     checked_bytes,
     checksum,
     csv_bytes,
+    trajectory_files,
 )
 from hgvmodel.study.definition import StudyResult
 
-#: Format of ``tables/analyses.json``: 2 records the tables' checksums and its own.
-ANALYSES_FORMAT = 2
+#: The record of ``tables/analyses.json`` (:mod:`hgvmodel.records`): the analyses' key,
+#: vouching for their tables.
+ANALYSES_RECORD, ANALYSES_FORMAT = "analyses", 3
+#: The record of ``manifest.json``: the run's configuration, versions and timings, vouching
+#: for every table the run wrote.
+MANIFEST_RECORD, MANIFEST_FORMAT = "manifest", 1
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -59,36 +64,36 @@ def write_encoded(path: Path, data: bytes) -> str:
 
 
 def write_steps(
-    result: StudyResult, store: StepStore, encoded: dict[str, bytes] | None = None
+    result: StudyResult, store: StepStore, encoded: dict[str, dict[str, bytes]] | None = None
 ) -> dict[str, str]:
-    """Every step's trajectory table, beside its stored solution; ``{path relative to the
-    store's parent: SHA-256}``. ``encoded``: tables already encoded as CSV (:func:`csv_bytes`
-    of the frame, by name), written as they are."""
+    """Every step's trajectory table (:data:`~hgvmodel.storage.TRAJECTORY_FILES`), beside its
+    stored solution; ``{path relative to the store's parent: SHA-256}``. ``encoded``: the
+    files already encoded (:func:`~hgvmodel.storage.trajectory_files`, by step), written as
+    they are."""
     written = {}
     for outcome in result.outcomes:
         if outcome.name in result.frames:
-            path = store.step_folder(outcome.index, outcome.name) / "trajectory.csv"
-            data = (encoded or {}).get(outcome.name)
-            if data is None:
-                digest = write_table(path, result.frames[outcome.name])
-            else:
-                digest = write_encoded(path, data)
-            written[path.relative_to(store.folder.parent).as_posix()] = digest
+            folder = store.step_folder(outcome.index, outcome.name)
+            files = (encoded or {}).get(outcome.name)
+            if files is None:
+                files = trajectory_files(result.frames[outcome.name])
+            for name, data in files.items():
+                path = folder / name
+                written[path.relative_to(store.folder.parent).as_posix()] = write_encoded(
+                    path, data
+                )
     return written
 
 
-def _record_checksum(payload: dict) -> str:
-    return checksum(json.dumps(payload, sort_keys=True).encode())
-
-
 def store_analyses(out: Path, key: str, tables: dict[str, pd.DataFrame]) -> dict[str, str]:
-    """The analyses' tables, then (last, so it vouches for them) their key and checksums;
-    ``{tables/<name>.csv: SHA-256}``."""
+    """The analyses' tables, then (last, so that it vouches for them) the record of their
+    key and checksums; ``{tables/<name>.csv: SHA-256}``."""
     digests = {name: write_table(out / "tables" / f"{name}.csv", t) for name, t in tables.items()}
-    payload = {"key": key, "tables": digests}
-    record = {"format": ANALYSES_FORMAT, "checksum": _record_checksum(payload), "payload": payload}
-    atomic_write_json(out / "tables" / "analyses.json", record)
-    return {f"tables/{name}.csv": digest for name, digest in digests.items()}
+    files = {f"{name}.csv": digest for name, digest in digests.items()}
+    write_record(
+        out / "tables" / "analyses.json", ANALYSES_RECORD, ANALYSES_FORMAT, {"key": key}, files
+    )
+    return {f"tables/{name}": digest for name, digest in files.items()}
 
 
 def _damaged(path: Path, why: str) -> None:
@@ -99,36 +104,26 @@ def _damaged(path: Path, why: str) -> None:
 
 def load_analyses(out: Path, key: str) -> dict[str, pd.DataFrame] | None:
     """Tables of an earlier run of the same analyses on the same steps, if intact: the
-    record's own checksum and every table's must match (else a
+    record and every table it vouches for must match (else a
     :class:`~hgvmodel.errors.StoredTableWarning` naming the file, and ``None``)."""
     import pandas as pd
 
     path = out / "tables" / "analyses.json"
-    if not path.exists():
-        return None
     try:
-        record = json.loads(path.read_text())
-        payload = record["payload"]
-        if record.get("format") != ANALYSES_FORMAT:
-            raise ValueError(
-                f"format {record.get('format')!r}, this hgvmodel reads {ANALYSES_FORMAT}"
-            )
-        if _record_checksum(payload) != record.get("checksum"):
-            raise ValueError("checksum mismatch")
-        if payload["key"] != key:
+        record = read_record(path, ANALYSES_RECORD, ANALYSES_FORMAT)
+        if record is None:
+            return None
+        if record.payload.get("key") != key:
             return None  # other steps or analyses: recompute silently
-        digests = dict(payload["tables"])
-    except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
-        _damaged(path, f"is unreadable ({type(error).__name__}: {error})")
+    except DamagedRecord as error:
+        _damaged(path, f"is unreadable ({error})")
         return None
     tables = {}
-    for name, digest in digests.items():
-        data = checked_bytes(
-            out / "tables" / f"{name}.csv", digest, path, "recomputing the analyses"
-        )
+    for file, digest in record.files.items():
+        data = checked_bytes(out / "tables" / file, digest, path, "recomputing the analyses")
         if data is None:
             return None
-        tables[name] = pd.read_csv(io.BytesIO(data))
+        tables[file.removesuffix(".csv")] = pd.read_csv(io.BytesIO(data))
     return tables
 
 
@@ -153,15 +148,31 @@ def _versions() -> dict[str, str]:
     return versions
 
 
+def write_manifest(out: Path, payload: dict, checksums: dict[str, str]) -> Path:
+    """``OUT/manifest.json``: the run's record (``payload``: :func:`manifest`), vouching for
+    ``checksums``, ``{table path relative to OUT: SHA-256}`` of the tables the run wrote
+    (``summary.csv`` among them)."""
+    path = out / "manifest.json"
+    return write_record(path, MANIFEST_RECORD, MANIFEST_FORMAT, payload, checksums, indent=2)
+
+
+def read_manifest(out: Path):
+    """The :class:`~hgvmodel.records.Record` of ``OUT/manifest.json``; ``None`` if it is
+    missing or cannot be trusted."""
+    try:
+        return read_record(out / "manifest.json", MANIFEST_RECORD, MANIFEST_FORMAT)
+    except DamagedRecord:
+        return None
+
+
 def manifest(
     result: StudyResult,
     steps: str | None,
     figures: bool,
     max_solve_seconds: float | None = None,
-    checksums: dict[str, str] | None = None,
 ) -> dict:
-    """The run's record; ``checksums``: ``{table path relative to OUT: SHA-256}`` of the
-    tables it wrote (``summary.csv`` among them)."""
+    """What the run's manifest says: the study, its configuration, every step's outcome,
+    versions, timings, where the tasks ran."""
     study = result.study
     return {
         "study": study.name,
@@ -194,7 +205,6 @@ def manifest(
         "succeeded": result.succeeded,
         "verify_tolerance": VERIFY_TOLERANCE,
         "unverified": result.unverified,
-        "checksums": dict(sorted((checksums or {}).items())),
     }
 
 
@@ -206,11 +216,8 @@ def _verified(result: StudyResult, name: str) -> bool | None:
 def recorded_checksum(out: Path, name: str) -> str | None:
     """The SHA-256 that ``OUT/manifest.json`` records for table ``name`` (``None`` if the
     manifest or the entry is missing or unreadable)."""
-    try:
-        value = json.loads((out / "manifest.json").read_text())["checksums"][name]
-    except (OSError, ValueError, KeyError, TypeError):
-        return None
-    return value if isinstance(value, str) else None
+    record = read_manifest(out)
+    return None if record is None else record.files.get(name)
 
 
 def merged_summary(

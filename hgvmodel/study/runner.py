@@ -5,12 +5,14 @@ Output layout of ``run_study(study, out)``::
     OUT/summary.csv                       one row per step
     OUT/tables/<name>.csv                 tables of the study's analyses (whole study only;
                                           reused while the steps and analyses are unchanged)
-    OUT/steps/<NN>_<name>/trajectory.csv  one table per step (display units)
+    OUT/steps/<NN>_<name>/trajectory.*   one table per step (display units), as Parquet
+                                          and as CSV
     OUT/steps/<NN>_<name>/solution.json   the stored step (for resuming)
     OUT/figures/*.png                     figures (unless figures=False)
     OUT/figures/verification/*.png        collocation vs re-propagation, per solved step
     OUT/manifest.json                     configuration, package versions, timings and
-                                          the SHA-256 of every table written
+                                          the SHA-256 of every table written (a record,
+                                          :mod:`hgvmodel.records`)
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from hgvmodel.errors import (
 from hgvmodel.execution import DaskExecutor, Executor, Progress, TaskCancelled, executor_for
 from hgvmodel.fingerprint import fingerprint, registered_plugins
 from hgvmodel.solver import SolverOptions
-from hgvmodel.storage import atomic_write_json, checksum
+from hgvmodel.storage import checksum
 from hgvmodel.study.definition import Study, StudyResult, select_steps
 from hgvmodel.study.lock import FolderLock
 from hgvmodel.study.outputs import (
@@ -43,6 +45,7 @@ from hgvmodel.study.outputs import (
     merged_summary,
     recorded_checksum,
     store_analyses,
+    write_manifest,
     write_steps,
     write_table,
 )
@@ -147,9 +150,7 @@ def _run(
             stored = recorded_checksum(out, "summary.csv")
             summary = merged_summary(out / "summary.csv", summary, positions, stored)
         checksums["summary.csv"] = write_table(out / "summary.csv", summary)
-        atomic_write_json(
-            out / "manifest.json", manifest(result, steps, figures, max_solve_seconds, checksums)
-        )
+        write_manifest(out, manifest(result, steps, figures, max_solve_seconds), checksums)
     if steps is None and study.analyses:  # analyses need the whole study
         analysed = time.perf_counter()
         step_keys = [keys.get(step.name, "") for step in selected]
@@ -161,9 +162,7 @@ def _run(
         write_products(result, out, figures=figures, executor=executor)
     result.timings["total_s"] = time.perf_counter() - started
     if out is not None:
-        atomic_write_json(
-            out / "manifest.json", manifest(result, steps, figures, max_solve_seconds, checksums)
-        )
+        write_manifest(out, manifest(result, steps, figures, max_solve_seconds), checksums)
     return result
 
 
@@ -178,7 +177,7 @@ def _solve_steps(
 ) -> tuple[list[StepOutcome], dict[str, str | None], dict[str, tuple]]:
     """Run the steps as tasks, a segment each (:mod:`~.plan`), each segment's steps
     post-processed by a task of its own: ``(outcomes in step order, store keys, {step:
-    (verification, table, CSV)})``. Every document a segment stores is written to ``store``
+    (verification, table, files)})``. Every document a segment stores is written to ``store``
     as it arrives; a task that raised is raised here, once what it stored is written."""
     received = partial(_received, store, progress)
     environment = environment_key() if isinstance(executor, DaskExecutor) else None
@@ -267,18 +266,18 @@ def _post_process(
     study: Study, outcomes: list[StepOutcome], finished: dict[str, tuple]
 ) -> tuple[StudyResult, dict[str, bytes]]:
     """The study's result from its outcomes and their post-processing (``{step:
-    (verification, table, CSV)}``), and ``{step: trajectory table as CSV}``."""
+    (verification, table, files)}``), and ``{step: the table's files}``."""
     import pandas as pd
 
     verifications, frames, encoded, rows = {}, {}, {}, []
     for outcome in outcomes:
-        check, frame, table = finished[outcome.name]
+        check, frame, files = finished[outcome.name]
         if check is not None:
             verifications[outcome.name] = check
         if frame is not None:
             frames[outcome.name] = frame
-        if table is not None:
-            encoded[outcome.name] = table
+        if files is not None:
+            encoded[outcome.name] = files
         row = summary_row(outcome, frame, check)
         if study.summary_columns is not None:
             row.update(study.summary_columns(outcome))

@@ -24,7 +24,7 @@ from hgvmodel.errors import KeyMismatchError
 from hgvmodel.execution import say, stop_requested
 from hgvmodel.fingerprint import fingerprint, registered_plugins
 from hgvmodel.solver import SolverOptions
-from hgvmodel.storage import csv_bytes
+from hgvmodel.storage import trajectory_files
 
 
 @dataclass(frozen=True)
@@ -89,12 +89,13 @@ def environment_key() -> str:
     return fingerprint({"version": __version__, "plugins": registered_plugins()})
 
 
-#: ``(verification or None, trajectory table or None, the table as CSV or None)``.
+#: ``(verification or None, trajectory table or None, its files or None)``; the files:
+#: :func:`~hgvmodel.storage.trajectory_files`.
 Finished = tuple
 
 
 def finish_steps(segment: SegmentResult, encode: bool) -> dict[str, Finished]:
-    """``{step: (verification, table, CSV)}`` of a segment's steps; the CSV only with
+    """``{step: (verification, table, files)}`` of a segment's steps; the files only with
     ``encode`` (the run writes its tables)."""
     return {name: finish_outcome(outcome, encode) for name, outcome in segment.outcomes.items()}
 
@@ -102,8 +103,8 @@ def finish_steps(segment: SegmentResult, encode: bool) -> dict[str, Finished]:
 def finish_outcome(outcome: StepOutcome, encode: bool) -> Finished:
     """One step's post-processing (:data:`Finished`)."""
     frame = step_frame(outcome)
-    table = csv_bytes(frame) if encode and frame is not None else None
-    return verify_step(outcome), frame, table
+    files = trajectory_files(frame) if encode and frame is not None else None
+    return verify_step(outcome), frame, files
 
 
 def verify_step(outcome: StepOutcome) -> Verification | None:

@@ -1,19 +1,18 @@
 """A sweep's files, each written atomically (temporary file, then rename).
 
-Per point, in ``OUT/points/<point>/``: ``solution.json`` (the step store's document: full
-solution, checksum and key), ``trajectory.parquet`` (the trajectory table in display units)
-and, last, ``row.json`` (the point's summary row and key, the SHA-256 of its trajectory
-table and a checksum of itself). ``row.json`` vouches for the point: a rerun reuses a point
-whose ``row.json`` has the key the point has now and matches its checksums; an edited,
-truncated or garbage row or trajectory is reported
+Per point, in ``OUT/points/<point>/``: ``solution.json`` (the step store's record: full
+solution and key), ``trajectory.parquet`` and ``trajectory.csv`` (the trajectory table in
+display units) and, last, ``row.json``: a record (:mod:`hgvmodel.records`) of the point's
+summary row and key that vouches for the other three. A rerun reuses a point whose
+``row.json`` has the key the point has now and matches, and whose every vouched file matches
+its SHA-256; an edited, truncated or garbage file is reported
 (:class:`~hgvmodel.errors.StoredTableWarning`, naming the file) and the point recomputed.
 Then ``OUT/sweep.parquet`` and ``OUT/sweep.csv`` (one row per point) and ``OUT/sweep.json``
-(the manifest, with the SHA-256 of both tables).
+(the manifest record, vouching for both tables).
 """
 
 from __future__ import annotations
 
-import json
 import math
 import platform
 import sys
@@ -21,44 +20,34 @@ import warnings
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from hgvmodel.continuation.store import StepStore
 from hgvmodel.errors import StoredTableWarning
+from hgvmodel.records import DamagedRecord, read_record, write_record
 from hgvmodel.storage import (
     atomic_write_bytes,
-    atomic_write_json,
     checked_bytes,
     checksum,
     csv_bytes,
+    parquet_bytes,
+    read_parquet_bytes,
 )
-from hgvmodel.storage import atomic_write_text as write_text
-from hgvmodel.sweep.tasks import PointResult, parquet_bytes, read_parquet_bytes
+from hgvmodel.sweep.tasks import PointResult
 
 ROW_FILE = "row.json"
+SOLUTION_FILE = "solution.json"
 TRAJECTORY_FILE = "trajectory.parquet"
-#: Format of ``row.json``: 2 records the trajectory's SHA-256 and a checksum of the record.
-ROW_FORMAT = 2
-
-
-def _row_checksum(record: dict) -> str:
-    """SHA-256 of a row record without its ``checksum`` (JSON, sorted keys)."""
-    content = {k: v for k, v in record.items() if k != "checksum"}
-    return checksum(json.dumps(content, sort_keys=True, default=_plain).encode())
+#: The record of ``row.json``: the point's row and key, vouching for its other files.
+ROW_RECORD, ROW_FORMAT = "point", 3
+#: The record of ``sweep.json``.
+MANIFEST_RECORD, MANIFEST_FORMAT = "sweep manifest", 1
 
 
 def _damaged(path: Path, why: str) -> None:
     warnings.warn(
         f"stored table {path} {why}; recomputing the point", StoredTableWarning, stacklevel=3
     )
-
-
-def _plain(value):
-    """NumPy scalars as Python numbers (for JSON)."""
-    if isinstance(value, np.generic):
-        return value.item()
-    return str(value)
 
 
 class PointStore(StepStore):
@@ -68,68 +57,59 @@ class PointStore(StepStore):
         return self.folder / name
 
     def save_point(self, result: PointResult) -> None:
-        """Trajectory, stored step, then (vouching for both) the row."""
+        """Trajectory, stored step, then (vouching for them) the row."""
         folder = self.step_folder(result.index, result.name)
-        if result.trajectory is not None:
-            atomic_write_bytes(folder / TRAJECTORY_FILE, result.trajectory)
+        files = {}
+        for name, data in (result.trajectory or {}).items():
+            atomic_write_bytes(folder / name, data)
+            files[name] = checksum(data)
         if result.document is None:
             return  # skipped (its seed failed): nothing to reuse
         self.save_document(result.index, result.name, result.document)
-        record = {
-            "format": ROW_FORMAT,
-            "key": result.key,
-            "row": json.loads(json.dumps(result.row, default=_plain)),
-            "trajectory_sha256": None if result.trajectory is None else checksum(result.trajectory),
-        }
-        record["checksum"] = _row_checksum(record)
-        write_text(folder / ROW_FILE, json.dumps(record))
+        files[SOLUTION_FILE] = checksum(result.document.encode("utf-8"))
+        payload = {"key": result.key, "row": result.row}
+        write_record(folder / ROW_FILE, ROW_RECORD, ROW_FORMAT, payload, files)
 
-    def _record(self, name: str) -> dict | None:
-        """Point ``name``'s row record if present and intact (its own checksum and its
-        trajectory's), else ``None`` (with a warning if it is damaged)."""
+    def _record(self, name: str):
+        """Point ``name``'s row record if present and intact, else ``None`` (with a warning
+        if it is damaged)."""
         path = self.folder / name / ROW_FILE
-        if not path.exists():
-            return None
         try:
-            record = json.loads(path.read_text())
-            if not isinstance(record, dict) or not isinstance(record.get("row"), dict):
-                raise ValueError("not a row record")
-            if record.get("format") != ROW_FORMAT:
-                return None  # another hgvmodel version's point: recomputed (one per point)
-            if _row_checksum(record) != record.get("checksum"):
-                raise ValueError("checksum mismatch")
-        except (OSError, ValueError) as error:
-            _damaged(path, f"is unreadable ({type(error).__name__}: {error})")
+            record = read_record(path, ROW_RECORD, ROW_FORMAT)
+            if record is not None and not isinstance(record.payload.get("row"), dict):
+                raise DamagedRecord("has no row")
+        except DamagedRecord as error:
+            _damaged(path, f"is unreadable ({error})")
             return None
         return record
 
     def stored_row(self, name: str, key: str | None) -> dict | None:
         """The row of point ``name`` if it was stored with ``key`` (and not ``fresh``; never
-        for ``key=None``, a point that is not resumable) and it and its trajectory table are
-        intact."""
+        for ``key=None``, a point that is not resumable) and it and every file it vouches
+        for (its solution and trajectory) are intact."""
         if self.fresh or key is None:
             return None
         record = self._record(name)
-        if record is None or record.get("key") != key:
+        if record is None or record.payload.get("key") != key:
             return None
-        digest = record.get("trajectory_sha256")
-        if digest is not None and self._trajectory_bytes(name, digest) is None:
-            return None
-        row = record["row"]
+        for file, digest in record.files.items():
+            if self._vouched(name, file, digest) is None:
+                return None
+        row = record.payload["row"]
         row["resumed"] = True
         return row
 
-    def _trajectory_bytes(self, name: str, digest: str) -> bytes | None:
-        path = self.folder / name / TRAJECTORY_FILE
+    def _vouched(self, name: str, file: str, digest: str) -> bytes | None:
+        path = self.folder / name / file
         return checked_bytes(path, digest, ROW_FILE, "recomputing the point")
 
     def trajectory(self, name: str) -> pd.DataFrame | None:
         """Point ``name``'s stored trajectory table, if any (and intact)."""
         record = self._record(name)
-        digest = record.get("trajectory_sha256") if record is not None else None
+        digest = record.files.get(TRAJECTORY_FILE) if record is not None else None
         if digest is None:
             return None
-        data = self._trajectory_bytes(name, digest)
+        data = self._vouched(name, TRAJECTORY_FILE, digest)
         return None if data is None else read_parquet_bytes(data)
 
     def forget(self, name: str) -> None:
@@ -173,5 +153,8 @@ def versions() -> dict[str, str]:
     return found
 
 
-def write_manifest(out: Path, manifest: dict) -> None:
-    atomic_write_json(out / "sweep.json", {**manifest, "versions": versions()})
+def write_manifest(out: Path, manifest: dict, checksums: dict[str, str]) -> None:
+    """``OUT/sweep.json``: the manifest record, vouching for the tables in ``checksums``."""
+    payload = {**manifest, "versions": versions()}
+    path = out / "sweep.json"
+    write_record(path, MANIFEST_RECORD, MANIFEST_FORMAT, payload, checksums, indent=2)

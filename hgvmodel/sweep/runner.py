@@ -5,9 +5,12 @@ Output layout of ``run_sweep(sweep, out)``::
     OUT/sweep.parquet, OUT/sweep.csv           one row per point: point, its parameter values,
                                                chain, position, then a study summary's columns
     OUT/sweep.json                             the sweep, counts, failures, timings, versions
+                                               (a record vouching for the two tables)
     OUT/points/<point>/solution.json           the stored point (step store format and keys)
-    OUT/points/<point>/trajectory.parquet      its trajectory table (display units)
-    OUT/points/<point>/row.json                its summary row and key (written last)
+    OUT/points/<point>/trajectory.*            its trajectory table (display units), as
+                                               Parquet and as CSV
+    OUT/points/<point>/row.json                its summary row and key, vouching for the
+                                               point's other files (written last)
     OUT/base/<NN>_<step>/solution.json         the base steps (stored steps)
 
 Order of work: the sweep is checked and expanded into its points (every problem validated),
@@ -43,6 +46,7 @@ from hgvmodel.errors import FingerprintError, UnresumableStepWarning
 from hgvmodel.execution import Executor, active, executor_for
 from hgvmodel.execution.cluster import check_cluster_arguments
 from hgvmodel.execution.executor import Progress
+from hgvmodel.storage import read_parquet_bytes
 from hgvmodel.study.lock import FolderLock
 from hgvmodel.study.runner import WORKER_MODULES
 from hgvmodel.sweep.base import Base, plan, resolve
@@ -53,7 +57,6 @@ from hgvmodel.sweep.tasks import (
     PointResult,
     PointTask,
     lead_columns,
-    read_parquet_bytes,
     run_chain,
     warm_up,
 )
@@ -181,7 +184,7 @@ def run_sweep(
     timings["total_s"] = time.perf_counter() - started
     if out is not None:
         checksums = write_table(Path(out), frame)
-        write_manifest(Path(out), {**_manifest(result, run, cluster), "checksums": checksums})
+        write_manifest(Path(out), _manifest(result, run, cluster), checksums)
     say(_final_line(result))
     return result
 
@@ -320,7 +323,7 @@ class _Run:
         if self.store is not None:
             self.store.save_point(result)
         elif result.trajectory is not None:
-            self.trajectories[result.name] = result.trajectory
+            self.trajectories[result.name] = result.trajectory["trajectory.parquet"]
         self.rows[result.index] = result.row
         self.task_seconds[result.name] = result.task_seconds
         self.solve_seconds[result.name] = result.solve_seconds

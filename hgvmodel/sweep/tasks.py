@@ -7,19 +7,16 @@ model: trajectory and multipliers) and the IPOPT settings. :func:`run_chain` bui
 model inside the worker -- each point seeded by the one before it, on its model (a point
 that changes only bounds or limits is solved on its predecessor's NLP) -- and publishes, per
 point, a :class:`PointResult`: the summary row (the columns of a study's ``summary.csv``),
-the trajectory table (as Parquet bytes, encoded here rather than in the client) and the
+the trajectory table (its Parquet and CSV files, encoded here rather than in the client) and the
 stored-step document, all plain data. No Pyomo object crosses
 a process boundary.
 """
 
 from __future__ import annotations
 
-import io
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
-
-import pandas as pd
 
 from hgvmodel.analysis.results import phase_vehicles, summary_row, trajectory_frame
 from hgvmodel.analysis.verification import verify
@@ -30,6 +27,7 @@ from hgvmodel.execution import publish, stop_requested
 from hgvmodel.interrupts import deferred
 from hgvmodel.problem import GlideProblem
 from hgvmodel.solver import SolverOptions
+from hgvmodel.storage import trajectory_files
 
 
 @dataclass(frozen=True)
@@ -67,7 +65,9 @@ class PointResult:
     name: str
     key: str
     row: dict
-    trajectory: bytes | None  # the trajectory table as a Parquet file (made in the worker)
+    #: the trajectory table's files (:func:`~hgvmodel.storage.trajectory_files`, made where
+    #: the point was solved), None without a trajectory
+    trajectory: dict[str, bytes] | None
     document: str | None  # the stored step (None for a point skipped after a failure)
     task_seconds: float  # in the worker: model, solve, re-propagation, tables
     solve_seconds: float  # the step's own wall time (model and IPOPT)
@@ -76,17 +76,6 @@ class PointResult:
     @property
     def converged(self) -> bool:
         return bool(self.row.get("converged", False))
-
-
-def parquet_bytes(frame: pd.DataFrame) -> bytes:
-    """``frame`` as the bytes of a Parquet file (pyarrow)."""
-    buffer = io.BytesIO()
-    frame.to_parquet(buffer, engine="pyarrow", index=False)
-    return buffer.getvalue()
-
-
-def read_parquet_bytes(data: bytes) -> pd.DataFrame:
-    return pd.read_parquet(io.BytesIO(data), engine="pyarrow")
 
 
 def lead_columns(point: PointTask) -> dict:
@@ -155,7 +144,7 @@ def _solve_point(manager: ContinuationManager, task: ChainTask, point: PointTask
         name=point.name,
         key=point.key,
         row=row,
-        trajectory=None if frame is None else parquet_bytes(frame),
+        trajectory=None if frame is None else trajectory_files(frame),
         document=document,
         task_seconds=time.perf_counter() - started,
         solve_seconds=outcome.wall_time_s,
