@@ -7,6 +7,10 @@ GlideProblem`, validated when created. Each :class:`Phase` becomes a GlideProble
 (:meth:`MultiPhaseProblem.phase_problems`); the transcription builds one Pyomo block per phase
 from it, links the blocks and adds the one objective of the whole trajectory.
 
+Every problem is a trajectory of phases to the code that builds, reads and initializes
+models: :func:`phase_view` gives a GlideProblem's one phase and a MultiPhaseProblem's phases
+alike (a :class:`PhaseView`), so that there is one path for both.
+
 Time: every phase has its own normalized time ``tau`` in [0, 1] and its own duration (the
 phase's ``bounds.final_time``: free within them, fixed when they are equal); the phases follow
 each other. The problem's initial conditions are the first phase's, its final ones the last
@@ -18,6 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from types import MappingProxyType
 
 from hgvmodel.constraints import NoFlyZone, PathConstraint
@@ -26,6 +31,7 @@ from hgvmodel.physics.dynamics import STATE_NAMES
 from hgvmodel.physics.planet import EARTH_THESIS, Planet
 from hgvmodel.physics.vehicle import Vehicle
 from hgvmodel.problem import BoundaryConditions, Bounds, GlideProblem, Mesh
+from hgvmodel.trajectory import PhasedTrajectory, Trajectory
 from hgvmodel.validation import (
     require_bool,
     require_finite,
@@ -217,6 +223,7 @@ class MultiPhaseProblem:
 
     @property
     def mesh_label(self) -> str:
+        """Every phase's mesh label (see :attr:`GlideProblem.mesh_label`), joined by ``+``."""
         return "+".join(f"{p.mesh.elements}x{p.mesh.collocation_points}" for p in self.phases)
 
     def heat_limit(self, model: str):
@@ -340,9 +347,81 @@ def is_multi_phase(problem) -> bool:
     return isinstance(problem, MultiPhaseProblem)
 
 
+@dataclass(frozen=True)
+class PhaseView:
+    """Any problem as a trajectory of phases: what the transcription builds, extracts and
+    initializes phase by phase (see :func:`phase_view`).
+
+    A :class:`~hgvmodel.problem.GlideProblem` is one unnamed phase (``names`` is None), built
+    at the top level of its model; a :class:`MultiPhaseProblem`'s phases are named, each
+    built on the block ``phases[k]`` of its model.
+    """
+
+    problem: GlideProblem | MultiPhaseProblem
+    names: tuple[str, ...] | None
+    waypoints: tuple[Waypoint | None, ...]
+    continuous_controls: bool
+
+    @cached_property
+    def problems(self) -> tuple[GlideProblem, ...]:
+        """Every phase as a GlideProblem (see :meth:`MultiPhaseProblem.phase_problems`)."""
+        return (self.problem,) if self.names is None else self.problem.phase_problems()
+
+    @property
+    def top_level(self) -> bool:
+        """Whether the one phase is the model itself (a GlideProblem's)."""
+        return self.names is None
+
+    @property
+    def count(self) -> int:
+        return len(self.waypoints)
+
+    @property
+    def vehicles(self) -> tuple[Vehicle, ...]:
+        return tuple(problem.vehicle for problem in self.problems)
+
+    @property
+    def column_prefixes(self) -> tuple[str, ...]:
+        """What a table's per-phase columns start with: ``"<name>_"``, or nothing for the
+        unnamed phase."""
+        return ("",) if self.names is None else tuple(f"{name}_" for name in self.names)
+
+    def blocks(self, model) -> list:
+        """The phases' blocks of ``model`` (a model built for this problem), in order."""
+        return [model] if self.names is None else [model.phases[k] for k in range(self.count)]
+
+    def trajectory(self, parts) -> Trajectory:
+        """The phases' trajectories (one per phase) as the problem's: the one part itself,
+        or a :class:`~hgvmodel.trajectory.PhasedTrajectory` of the named phases."""
+        if self.names is None:
+            (part,) = parts
+            return part
+        return PhasedTrajectory.join(self.names, parts)
+
+
+def phase_view(problem) -> PhaseView:
+    """``problem`` (a GlideProblem or a MultiPhaseProblem) as a trajectory of phases."""
+    if isinstance(problem, MultiPhaseProblem):
+        return PhaseView(
+            problem,
+            tuple(phase.name for phase in problem.phases),
+            tuple(phase.waypoint for phase in problem.phases),
+            problem.continuous_controls,
+        )
+    return PhaseView(problem, None, (None,), False)
+
+
 def phase_problems(problem) -> tuple[GlideProblem, ...]:
     """The phases of any problem: a GlideProblem is its own single phase."""
-    return problem.phase_problems() if is_multi_phase(problem) else (problem,)
+    return phase_view(problem).problems
 
 
-__all__ = ["MultiPhaseProblem", "Phase", "Waypoint", "is_multi_phase", "phase_problems"]
+__all__ = [
+    "MultiPhaseProblem",
+    "Phase",
+    "PhaseView",
+    "Waypoint",
+    "is_multi_phase",
+    "phase_problems",
+    "phase_view",
+]

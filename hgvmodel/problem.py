@@ -325,6 +325,11 @@ class GlideProblem:
         """A copy with some fields replaced (validated again)."""
         return replace(self, **changes)
 
+    @property
+    def mesh_label(self) -> str:
+        """``"50x3"``: elements x collocation points."""
+        return f"{self.mesh.elements}x{self.mesh.collocation_points}"
+
     def constraint(self, name: str) -> PathConstraint | None:
         """The path constraint named ``name`` (see :attr:`PathConstraint.name`), if any."""
         return next((c for c in self.path_constraints if c.name == name), None)

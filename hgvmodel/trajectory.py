@@ -73,6 +73,18 @@ class Trajectory:
         start and its collocation points within each element."""
         return tuple(name for name in CONTROL_NAMES if rate_name(name) in self.controls)
 
+    @property
+    def phases(self) -> tuple[Trajectory, ...]:
+        """The trajectory's phases, each with its own time from 0: a plain trajectory is its
+        own one phase (a :class:`PhasedTrajectory` has its ``parts``)."""
+        return (self,)
+
+    def with_phases(self, parts) -> Trajectory:
+        """``parts``, one per phase of this trajectory, phased as this one is: the one part
+        itself here, a :class:`PhasedTrajectory` of the same names for a phased one."""
+        (part,) = parts
+        return part
+
     def state(self) -> State:
         return State(**{name: self.states[name] for name in STATE_NAMES})
 
@@ -123,6 +135,13 @@ class PhasedTrajectory(Trajectory):
             parts=parts,
             phase_names=names,
         )
+
+    @property
+    def phases(self) -> tuple[Trajectory, ...]:
+        return self.parts
+
+    def with_phases(self, parts) -> PhasedTrajectory:
+        return PhasedTrajectory.join(self.phase_names, parts)
 
     @property
     def phase_index(self) -> np.ndarray:

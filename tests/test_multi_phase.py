@@ -20,7 +20,7 @@ from hgvmodel.phases import MultiPhaseProblem, Phase, Waypoint
 from hgvmodel.problem import Mesh
 from hgvmodel.trajectory import PhasedTrajectory
 from hgvmodel.transcription import build_model
-from hgvmodel.transcription.multi_phase import MultiPhaseContext
+from hgvmodel.transcription.context import MultiPhaseContext
 
 pytestmark = pytest.mark.solver
 

@@ -16,8 +16,9 @@ import numpy as np
 
 from hgvmodel import errors, registry
 from hgvmodel.analysis.rate_limits import rate_report
+from hgvmodel.analysis.verification import vehicles_per_phase
 from hgvmodel.errors import AerodynamicsDomainWarning, InputError
-from hgvmodel.phases import is_multi_phase
+from hgvmodel.phases import phase_view
 from hgvmodel.physics.aerodynamics import AerodynamicModel
 from hgvmodel.physics.dynamics import (
     Controls,
@@ -98,14 +99,20 @@ def trajectory_frame(trajectory: Trajectory, vehicle: Vehicle, planet: Planet) -
     """One row per node: states, controls and derived quantities in display units (the rate
     of a control that was a state, ``<control>_rate_deg_s``, after the controls).
 
-    A :class:`~hgvmodel.trajectory.PhasedTrajectory` gives its phases' rows one after the
+    ``vehicle`` is one vehicle or one per phase (:attr:`.Trajectory.phases`). A
+    :class:`~hgvmodel.trajectory.PhasedTrajectory` gives its phases' rows one after the
     other with a ``phase`` column, time from the first phase's start and heat loads summed
-    through the phases; ``vehicle`` is then one vehicle or one per phase.
+    through the phases.
     """
+    vehicles = vehicles_per_phase(vehicle, len(trajectory.phases))
+    if isinstance(trajectory, PhasedTrajectory):
+        return _phased_frame(trajectory, vehicles, planet)
+    return _phase_frame(trajectory, vehicles[0], planet)
+
+
+def _phase_frame(trajectory: Trajectory, vehicle: Vehicle, planet: Planet) -> pd.DataFrame:
     import pandas as pd
 
-    if isinstance(trajectory, PhasedTrajectory):
-        return _phased_frame(trajectory, vehicle, planet)
     states, controls = trajectory.states, trajectory.controls
     state = trajectory.state()
     control = Controls(bank=controls["bank"], angle_of_attack=controls["angle_of_attack"])
@@ -144,15 +151,14 @@ def trajectory_frame(trajectory: Trajectory, vehicle: Vehicle, planet: Planet) -
     return pd.DataFrame(columns)
 
 
-def _phased_frame(trajectory: PhasedTrajectory, vehicle, planet: Planet) -> pd.DataFrame:
+def _phased_frame(trajectory: PhasedTrajectory, vehicles, planet: Planet) -> pd.DataFrame:
     import pandas as pd
 
-    vehicles = vehicle if isinstance(vehicle, list | tuple) else [vehicle] * len(trajectory.parts)
     frames, offset, loads = [], 0.0, {}
     for name, part, part_vehicle in zip(
         trajectory.phase_names, trajectory.parts, vehicles, strict=True
     ):
-        frame = trajectory_frame(part, part_vehicle, planet)
+        frame = _phase_frame(part, part_vehicle, planet)
         frame["time_s"] = frame["time_s"] + offset
         for column in [c for c in frame.columns if c.startswith("heat_load_")]:
             frame[column] = frame[column] + loads.get(column, 0.0)
@@ -163,12 +169,10 @@ def _phased_frame(trajectory: PhasedTrajectory, vehicle, planet: Planet) -> pd.D
     return pd.concat(frames, ignore_index=True)
 
 
-def phase_vehicles(outcome) -> Vehicle | list[Vehicle]:
-    """The vehicle of an outcome, or (multi-phase) the vehicle of each of its phases."""
+def phase_vehicles(outcome) -> tuple[Vehicle, ...]:
+    """The vehicle of each phase of an outcome (a propagated step's one: its vehicle)."""
     problem = outcome.problem
-    if problem is not None and is_multi_phase(problem):
-        return [phase.vehicle for phase in problem.phase_problems()]
-    return outcome.vehicle
+    return (outcome.vehicle,) if problem is None else phase_view(problem).vehicles
 
 
 def _equilibrium_temperature(rate: np.ndarray) -> np.ndarray:
@@ -277,11 +281,7 @@ def summary_row(outcome, frame: pd.DataFrame | None = None, verification=None) -
 
 def mesh_label(problem) -> str:
     """``"50x3"`` (elements x collocation points); for several phases, each phase's."""
-    if problem is None:
-        return "-"
-    if is_multi_phase(problem):
-        return problem.mesh_label
-    return f"{problem.mesh.elements}x{problem.mesh.collocation_points}"
+    return "-" if problem is None else problem.mesh_label
 
 
 class PhasePart(NamedTuple):
@@ -303,19 +303,14 @@ def phase_parts(outcome, verification=None) -> list[PhasePart]:
     if trajectory is None:
         return []
     dense = verification.between_nodes if verification is not None else None
-    if problem is None or not is_multi_phase(problem):
-        return [PhasePart("", problem, trajectory, outcome.vehicle, outcome.planet, dense)]
+    if problem is None:
+        return [PhasePart("", None, trajectory, outcome.vehicle, outcome.planet, dense)]
+    view = phase_view(problem)
+    between = dense.phases if dense is not None else (None,) * view.count
     return [
-        PhasePart(
-            f"{name}_",
-            phase,
-            part,
-            phase.vehicle,
-            phase.planet,
-            dense.parts[k] if dense is not None else None,
-        )
-        for k, (name, phase, part) in enumerate(
-            zip(trajectory.phase_names, problem.phase_problems(), trajectory.parts, strict=True)
+        PhasePart(prefix, phase, part, phase.vehicle, phase.planet, part_between)
+        for prefix, phase, part, part_between in zip(
+            view.column_prefixes, view.problems, trajectory.phases, between, strict=True
         )
     ]
 

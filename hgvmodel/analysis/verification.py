@@ -24,7 +24,7 @@ propagates to 1.7e-2 (50 x 3, cold start) and 0.1 (20 x 3): flagged.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -33,7 +33,7 @@ from hgvmodel.physics.dynamics import STATE_NAMES, STATE_UNITS, Controls, State,
 from hgvmodel.physics.mathns import NUMPY, SCALAR
 from hgvmodel.physics.planet import Planet
 from hgvmodel.physics.vehicle import Vehicle
-from hgvmodel.trajectory import PhasedTrajectory, Trajectory
+from hgvmodel.trajectory import Trajectory
 from hgvmodel.validation import require_range
 
 #: Largest normalized re-propagation error (:attr:`Verification.max_state_error`) of a
@@ -174,7 +174,7 @@ def _horner(polynomial: tuple[float, tuple[float, ...]], t: float) -> float:
 
 def verify(
     trajectory: Trajectory,
-    vehicle: Vehicle,
+    vehicle: Vehicle | list[Vehicle] | tuple[Vehicle, ...],
     planet: Planet,
     *,
     rtol: float = 1e-10,
@@ -184,20 +184,31 @@ def verify(
 ) -> Verification:
     """Re-propagate ``trajectory``'s control from its initial state and compare.
 
-    The propagation is also sampled at ``points_between_nodes`` equally spaced times inside
-    every element (:attr:`Verification.between_nodes`), where path constraints are checked
-    beyond the collocation nodes. ``tolerance`` (in (0, 1]) decides
+    Phase by phase (a plain trajectory is one phase, :attr:`.Trajectory.phases`): each
+    from where the previous phase's propagation ended, with its own vehicle (``vehicle``: one
+    for all, or one per phase) and control; the result's trajectories are phased as
+    ``trajectory`` is. The propagation is also sampled at ``points_between_nodes`` equally
+    spaced times inside every element (:attr:`Verification.between_nodes`), where path
+    constraints are checked beyond the collocation nodes. ``tolerance`` (in (0, 1]) decides
     :attr:`Verification.verified`.
     """
     require_range("verify tolerance", tolerance, 1e-14, 1.0)
-    if isinstance(trajectory, PhasedTrajectory):
-        check = _verify_phases(trajectory, vehicle, planet, rtol, atol_scale, points_between_nodes)
-    elif trajectory.element_boundaries is None:
+    parts = trajectory.phases
+    if any(part.element_boundaries is None for part in parts):
         raise InputError("verify() needs a collocation trajectory (with element boundaries)")
-    else:
-        propagation = _Repropagation(trajectory, vehicle, planet, rtol, atol_scale)
-        check = propagation.run(points_between_nodes)
-    return replace(check, tolerance=float(tolerance))
+    checks, start = [], None
+    for part, part_vehicle in zip(parts, vehicles_per_phase(vehicle, len(parts)), strict=True):
+        propagation = _Repropagation(part, part_vehicle, planet, rtol, atol_scale)
+        checks.append(propagation.run(points_between_nodes, start))
+        start = np.array([checks[-1].propagated.states[name][-1] for name in STATE_NAMES])
+    return Verification(
+        max(check.max_state_error for check in checks),
+        checks[-1].final_miss,
+        np.concatenate([check.element_errors for check in checks]),
+        trajectory.with_phases([check.propagated for check in checks]),
+        trajectory.with_phases([check.between_nodes for check in checks]),
+        tolerance=float(tolerance),
+    )
 
 
 def load_integrators() -> None:
@@ -206,27 +217,9 @@ def load_integrators() -> None:
     import scipy.integrate  # noqa: F401
 
 
-def _verify_phases(trajectory, vehicle, planet, rtol, atol_scale, points) -> Verification:
-    """A multi-phase trajectory re-propagated through all its phases: each phase from where
-    the previous one's propagation ended, with its own vehicle (``vehicle``: one for all, or
-    one per phase) and control."""
-    vehicles = _per_phase(vehicle, len(trajectory.parts))
-    checks, start = [], None
-    for part, part_vehicle in zip(trajectory.parts, vehicles, strict=True):
-        check = _Repropagation(part, part_vehicle, planet, rtol, atol_scale).run(points, start)
-        checks.append(check)
-        start = np.array([check.propagated.states[name][-1] for name in STATE_NAMES])
-    names = trajectory.phase_names
-    return Verification(
-        max(check.max_state_error for check in checks),
-        checks[-1].final_miss,
-        np.concatenate([check.element_errors for check in checks]),
-        PhasedTrajectory.join(names, [check.propagated for check in checks]),
-        PhasedTrajectory.join(names, [check.between_nodes for check in checks]),
-    )
-
-
-def _per_phase(vehicle, count: int) -> list:
+def vehicles_per_phase(vehicle, count: int) -> list:
+    """``vehicle`` (one vehicle, or a list or tuple of one per phase) for each of ``count``
+    phases."""
     if isinstance(vehicle, list | tuple):
         if len(vehicle) != count:
             raise InputError(f"verify() got {len(vehicle)} vehicles for {count} phases")

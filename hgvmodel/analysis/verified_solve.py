@@ -22,7 +22,7 @@ from dataclasses import replace
 from hgvmodel.analysis import verification
 from hgvmodel.analysis.verification import VERIFY_TOLERANCE
 from hgvmodel.errors import InputError, UnverifiedSolutionWarning
-from hgvmodel.phases import is_multi_phase
+from hgvmodel.phases import phase_view
 from hgvmodel.solver import Multipliers, SolveResult, SolverOptions
 from hgvmodel.solver import solve as solve_unverified
 from hgvmodel.transcription import trajectory_from_model
@@ -64,13 +64,10 @@ def solve_and_verify(
     if not (verify and result.converged):
         return result
     problem = model.hgv_problem
-    if is_multi_phase(problem):
-        vehicle = [phase.vehicle for phase in problem.phase_problems()]
-    else:
-        vehicle = problem.vehicle
+    vehicles = phase_view(problem).vehicles
     trajectory = trajectory_from_model(model)
     try:
-        check = verification.verify(trajectory, vehicle, problem.planet, tolerance=tolerance)
+        check = verification.verify(trajectory, vehicles, problem.planet, tolerance=tolerance)
     except RuntimeError as error:  # the integrator gave up: certainly not a trajectory
         _warn(result, f"its re-propagation failed ({error})")
         return replace(result, verified=False, verify_max_state_error=float("inf"))

@@ -2,23 +2,23 @@
 :class:`~hgvmodel.phases.MultiPhaseProblem`) with Pyomo.DAE.
 
 :func:`build_model` turns a problem into a plain Pyomo ``ConcreteModel`` (its components are
-listed in :mod:`hgvmodel.transcription.build`, a multi-phase model's in
-:mod:`hgvmodel.transcription.multi_phase`); :func:`trajectory_from_model` reads its values
+listed in :mod:`hgvmodel.transcription.build`, what a multi-phase model adds in
+:mod:`hgvmodel.transcription.links`); :func:`trajectory_from_model` reads its values
 back as an SI :class:`~hgvmodel.trajectory.Trajectory`; :func:`copy_state` makes a spent model
 of a lineage (a built model and its clones) what a clone of another would be
 (:mod:`hgvmodel.transcription.recycling`).
 """
 
-from hgvmodel.transcription.build import clone_model
-from hgvmodel.transcription.collocation import collocation_times
-from hgvmodel.transcription.context import TIME_UNIT_S, TranscriptionContext, control_names
-from hgvmodel.transcription.initialization import default_guess, initialize
-from hgvmodel.transcription.models import (
+from hgvmodel.transcription.build import (
     apply_problem_data,
     build_model,
+    clone_model,
     reinitialized_clone,
-    trajectory_from_model,
 )
+from hgvmodel.transcription.collocation import collocation_times
+from hgvmodel.transcription.context import TIME_UNIT_S, TranscriptionContext, control_names
+from hgvmodel.transcription.extraction import trajectory_from_model
+from hgvmodel.transcription.initialization import default_guess, initialize
 from hgvmodel.transcription.recycling import copy_state, has_lineage
 
 __all__ = [

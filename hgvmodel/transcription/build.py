@@ -1,6 +1,18 @@
-"""Build the Pyomo.DAE model of a :class:`~hgvmodel.problem.GlideProblem`.
+"""Build the Pyomo.DAE model of a problem: the one builder, for one phase and for several.
 
-:func:`build_model` returns a plain Pyomo ``ConcreteModel`` that the user may extend.
+:func:`build_model` returns a plain Pyomo ``ConcreteModel`` that the user may extend. It sees
+every problem as a trajectory of phases (:func:`hgvmodel.phases.phase_view`): it builds each
+phase with :func:`build_phase`, then what joins the phases (:mod:`.links`: continuity rows,
+waypoints), then the one objective; setting a model up (:func:`apply_problem_data`, the guess,
+the plugin checks) and reading it back (:mod:`.extraction`) go phase by phase the same way.
+
+Where a phase is built: a :class:`~hgvmodel.problem.GlideProblem`'s one phase on the model
+itself, so that its components are the model's own (the table below; its NL file, iterates
+and resume keys rest on those names), a :class:`~hgvmodel.phases.MultiPhaseProblem`'s phase
+``k`` on the block ``phases[k]`` (the components :mod:`.links` lists). Nothing else depends on
+the kind of problem but the objective's view of the model: a GlideProblem's objective sees its
+phase node by node (:class:`.TranscriptionContext`), a multi-phase objective the whole
+trajectory (:class:`.MultiPhaseContext`).
 Time is normalized, ``tau = t / t_f`` in [0, 1], and every right-hand side is multiplied by
 the free final time. Variables are scaled for conditioning (the user-facing API stays SI):
 
@@ -52,7 +64,8 @@ The modules of this package: :mod:`.context` (the SI view of the model that plug
 :mod:`.equations` (collocation rows, control ties, objective), :mod:`.initialization`
 (bounds, fixed values, limits and values from a guess), :mod:`.extraction` (values back as a
 Trajectory), :mod:`.collocation` (node times, collocation points, quadrature),
-:mod:`.control_rates` (a control as a state, its rate the control).
+:mod:`.control_rates` (a control as a state, its rate the control), :mod:`.links` (what joins
+phases).
 """
 
 from __future__ import annotations
@@ -60,32 +73,53 @@ from __future__ import annotations
 import numpy as np
 
 from hgvmodel import registry
-from hgvmodel.errors import PluginError
+from hgvmodel.errors import InputError, PluginError
 from hgvmodel.lean_imports import pyomo_core
+from hgvmodel.phases import PhaseView, phase_view
 from hgvmodel.physics.dynamics import STATE_NAMES
 from hgvmodel.problem import GlideProblem
 from hgvmodel.trajectory import Trajectory
 from hgvmodel.transcription.collocation import collocation_times
-from hgvmodel.transcription.context import TranscriptionContext, control_names, decision_controls
+from hgvmodel.transcription.context import (
+    TranscriptionContext,
+    control_names,
+    decision_controls,
+    objective_context,
+    set_objective_parameters,
+)
 from hgvmodel.transcription.control_rates import add_control_rates
 from hgvmodel.transcription.equations import (
     add_collocation_equations,
     add_initial_control_ties,
     add_objective,
 )
-from hgvmodel.transcription.initialization import apply_problem_data, default_guess, initialize
+from hgvmodel.transcription.initialization import (
+    apply_phase_data,
+    default_guess,
+    initialize,
+    initialize_peak,
+)
+from hgvmodel.transcription.links import (
+    add_links,
+    add_waypoints,
+    phase_guesses,
+    set_waypoint_limits,
+)
 from hgvmodel.transcription.recycling import start_lineage
 
 
-def build_model(problem: GlideProblem, guess: Trajectory | None = None):
-    """Transcribe ``problem`` into a Pyomo ``ConcreteModel`` and initialize it.
+def build_model(problem, guess: Trajectory | None = None):
+    """Transcribe ``problem`` (a GlideProblem or a MultiPhaseProblem) into a Pyomo
+    ``ConcreteModel`` and initialize it.
 
     Parameters
     ----------
-    problem : GlideProblem
+    problem : GlideProblem or MultiPhaseProblem
     guess : Trajectory, optional
-        Initial guess, interpolated in normalized time. Without one, states are
-        interpolated linearly between the fixed boundary values (or mid-bounds).
+        Initial guess, interpolated in normalized time (for several phases: a phased guess
+        with as many phases part by part, else split, see :func:`.links.phase_guesses`).
+        Without one, states are interpolated linearly between the fixed boundary values (or
+        mid-bounds).
     """
     from pyomo.common.gc_manager import PauseGC
 
@@ -94,19 +128,32 @@ def build_model(problem: GlideProblem, guess: Trajectory | None = None):
     # held (measured, shuttle 200 x 3 after earlier builds: 0.215-0.267 s; paused: ~0.10 s,
     # as Pyomo's own clone() does)
     with PauseGC():
-        return _build_model(problem, guess)
+        return _build_model(phase_view(problem), guess)
 
 
-def _build_model(problem: GlideProblem, guess: Trajectory | None):
+def _build_model(view: PhaseView, guess: Trajectory | None):
     pyo = pyomo_core()
 
-    model = pyo.ConcreteModel(name=f"glide[{problem.vehicle.name}, {problem.objective}]")
-    context = build_phase(model, problem)
-    add_objective(context)
+    problem = view.problem
+    model = pyo.ConcreteModel(name=_model_name(view))
+    if not view.top_level:
+        model.phases = pyo.Block(range(view.count))
+    blocks = view.blocks(model)
+    contexts = [build_phase(b, p) for b, p in zip(blocks, view.problems, strict=True)]
+    add_links(model, view)
+    add_waypoints(model, view)
+    add_objective(model, problem, objective_context(contexts, view.top_level), contexts)
     model.hgv_problem = problem  # plain attribute: read by solver, continuation, results
     start_lineage(model)  # its clones share the token: one can be recycled into another
-    _set_up(model, problem, guess if guess is not None else default_guess(problem))
+    _set_up(model, view, guess)
     return model
+
+
+def _model_name(view: PhaseView) -> str:
+    problem = view.problem
+    if view.top_level:
+        return f"glide[{problem.vehicle.name}, {problem.objective}]"
+    return f"glide[multi-phase: {', '.join(view.names)}; {problem.objective}]"
 
 
 def build_phase(model, problem: GlideProblem) -> TranscriptionContext:
@@ -150,21 +197,50 @@ def build_phase(model, problem: GlideProblem) -> TranscriptionContext:
     return context
 
 
-def reinitialized_clone(donor, problem: GlideProblem, guess: Trajectory):
+def reinitialized_clone(donor, problem, guess: Trajectory):
     """A clone of ``donor`` (a model of the same structure) set up for ``problem`` and
     initialized from ``guess``: the model :func:`build_model` would give, without building it
     (and, via :mod:`hgvmodel.solver.nlp_reuse`, usually without writing a new NL file)."""
     model = clone_model(donor)
-    _set_up(model, problem, guess)
+    _set_up(model, phase_view(problem), guess)
     return model
 
 
-def _set_up(model, problem: GlideProblem, guess: Trajectory) -> None:
-    """Bounds, fixed values and limits of ``problem``, the values of ``guess``, and a check
-    that the plugins give finite values there."""
-    apply_problem_data(model, problem)
-    initialize(model, guess)
-    check_plugins_at_guess(model, problem)
+def _set_up(model, view: PhaseView, guess: Trajectory | None) -> None:
+    """The problem's data, every phase's values from its part of ``guess`` (its straight line
+    without one), and a check that the plugins give finite values there."""
+    _apply_data(model, view)
+    blocks = view.blocks(model)
+    for block, problem, part in zip(blocks, view.problems, phase_guesses(view, guess), strict=True):
+        initialize(block, part if part is not None else default_guess(problem))
+    initialize_peak(model, blocks)
+    check_plugins_at_guess(model, view)
+
+
+def apply_problem_data(model, problem) -> None:
+    """Bounds, fixed values and limits of every phase of ``problem``, the objective's
+    continuation parameters and the waypoints' radii, on ``model``.
+
+    Only what ``problem.structure_key()`` leaves out may differ from the problem the model
+    was built for (bounds, boundary conditions, limits, objective parameters, radii).
+    """
+    _apply_data(model, phase_view(problem))
+
+
+def _apply_data(model, view: PhaseView) -> None:
+    problem = view.problem
+    if model.hgv_problem.structure_key() != problem.structure_key():
+        raise InputError(
+            "problem differs in structure (phases, vehicle, objective, mesh, path-constraint "
+            "kinds, exact waypoints) from the one this model was built for; build a new model"
+        )
+    for block, phase_problem in zip(view.blocks(model), view.problems, strict=True):
+        apply_phase_data(block, phase_problem)
+    set_objective_parameters(
+        model, registry.objectives.create(problem.objective, **problem.objective_options)
+    )
+    set_waypoint_limits(model, view)
+    model.hgv_problem = problem
 
 
 def clone_model(model):
@@ -172,9 +248,9 @@ def clone_model(model):
     return model.clone()  # the problem and the NLP record are immutable and shared
 
 
-def check_plugins_at_guess(model, problem: GlideProblem) -> None:
+def check_plugins_at_guess(model, view: PhaseView) -> None:
     """Plugins must give finite values at the initial guess (NaN would stall IPOPT): the
-    objective and every path constraint, each error naming whose code is at fault."""
+    objective and every phase's path constraints, each error naming whose code is at fault."""
     pyo = pyomo_core()
 
     try:
@@ -182,10 +258,12 @@ def check_plugins_at_guess(model, problem: GlideProblem) -> None:
     except (ArithmeticError, ValueError):
         value = None
     if value is None or not np.isfinite(value):
+        problem = view.problem
         origin = registry.objectives.info(problem.objective).origin
         raise PluginError(
             f"objective '{problem.objective}' ({origin}) gives {value!r} at the initial guess; "
             "it must return finite numbers at valid states"
         )
-    for constraint in problem.path_constraints:
-        constraint.check_at_guess(model)
+    for block, problem in zip(view.blocks(model), view.problems, strict=True):
+        for constraint in problem.path_constraints:
+            constraint.check_at_guess(block)

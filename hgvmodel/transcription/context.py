@@ -331,3 +331,68 @@ def objective_parameter(model, name: str):
             f"{name!r} (its continuation_parameters)"
         )
     return component[name]
+
+
+class MultiPhaseContext:
+    """The :class:`~hgvmodel.plugin_api.ModelContext` of a multi-phase model's objective:
+    ``initial`` is the first phase's start, ``final`` the last phase's end, ``final_time``
+    the total time, ``integral`` the sum over the phases. A node-wise question (``state``,
+    ``controls``, ``heat_rate`` at a point) has no single answer here and is an error."""
+
+    def __init__(self, contexts: list[TranscriptionContext]):
+        self.contexts = contexts
+
+    @property
+    def vehicle(self):
+        return self.contexts[0].vehicle
+
+    @property
+    def planet(self):
+        return self.contexts[0].planet
+
+    @property
+    def final_time(self):
+        """Total time [s]: the sum of the phases' durations."""
+        return sum(context.final_time for context in self.contexts)
+
+    def initial(self, name: str):
+        return self.contexts[0].initial(name)
+
+    def final(self, name: str):
+        return self.contexts[-1].final(name)
+
+    def integral(self, integrand):
+        return sum(context.integral(integrand) for context in self.contexts)
+
+    def heating_model(self, name: str):
+        return self.contexts[0].heating_model(name)
+
+    def parameter(self, name: str):
+        return objective_parameter(self.contexts[0].model.parent_block(), name)
+
+    def peak(self, quantity, scale: float = 1.0, *, points_between_nodes: int = 0):
+        """One variable bounding ``quantity`` in every phase (see
+        :meth:`TranscriptionContext.peak`)."""
+        holder = self.contexts[0].model.parent_block()
+        peaks = [
+            context.peak(quantity, scale, points_between_nodes=points_between_nodes, holder=holder)
+            for context in self.contexts
+        ]
+        return peaks[0]
+
+    def _nodewise(self, *args, **kwargs):
+        raise InputError(
+            "a multi-phase objective sees initial(name), final(name), final_time and "
+            "integral(f); state, controls and heat_rate at a point belong to one phase"
+        )
+
+    state = controls = heat_rate = _nodewise
+
+
+def objective_context(contexts: list[TranscriptionContext], top_level: bool):
+    """What the objective sees of a model whose phases have ``contexts``: the one phase
+    built at the model's top level node by node, phases on blocks as one trajectory."""
+    if top_level:
+        (context,) = contexts
+        return context
+    return MultiPhaseContext(contexts)

@@ -131,13 +131,13 @@ def add_initial_control_ties(model, controls: tuple[str, ...]) -> None:
         )
 
 
-def add_objective(context: TranscriptionContext) -> None:
-    """``objective_value`` (the plugin's quantity over its scale, negated if maximized), the
-    optional ``control_smoothing`` term (over the control variables: a rate in the place of a
-    control that is a state), and ``objective``, their sum, minimized."""
+def add_objective(model, problem, context, phase_contexts) -> None:
+    """``objective_value`` (the plugin's quantity over its scale, negated if maximized, built
+    on ``context``: see :func:`.context.objective_context`), each phase's optional
+    ``control_smoothing`` term (over its control variables: a rate in the place of a control
+    that is a state; on the phase's block), and ``objective``, their sum, minimized."""
     pyo = pyomo_core()
 
-    model, problem = context.model, context.problem
     plugin = registry.objectives.create(problem.objective, **problem.objective_options)
     add_objective_parameters(model, plugin)
     sign = -1.0 if plugin.sense == "maximize" else 1.0
@@ -146,15 +146,27 @@ def add_objective(context: TranscriptionContext) -> None:
     )
     model.objective_value = pyo.Expression(expr=sign * expression / plugin.scale)
     objective = model.objective_value
-    if problem.control_smoothing > 0.0:
-        tau = list(model.tau)
-        model.control_smoothing = pyo.Expression(
-            expr=problem.control_smoothing
-            * sum(
-                (getattr(model, name)[b] - getattr(model, name)[a]) ** 2
-                for name in decision_controls(problem)
-                for a, b in zip(tau[:-1], tau[1:], strict=True)
-            )
-        )
-        objective = objective + model.control_smoothing
+    for phase_context in phase_contexts:
+        term = _smoothing_term(phase_context)
+        if term is not None:
+            objective = objective + term
     model.objective = pyo.Objective(expr=objective, sense=pyo.minimize)
+
+
+def _smoothing_term(context: TranscriptionContext):
+    """A phase's control-smoothing term (its ``control_smoothing`` Expression), or None."""
+    pyo = pyomo_core()
+
+    problem, block = context.problem, context.model
+    if problem.control_smoothing <= 0.0:
+        return None
+    tau = list(block.tau)
+    block.control_smoothing = pyo.Expression(
+        expr=problem.control_smoothing
+        * sum(
+            (getattr(block, name)[b] - getattr(block, name)[a]) ** 2
+            for name in decision_controls(problem)
+            for a, b in zip(tau[:-1], tau[1:], strict=True)
+        )
+    )
+    return block.control_smoothing

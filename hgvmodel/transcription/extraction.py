@@ -1,9 +1,11 @@
-"""Read a solved (or any) model's values back as an SI :class:`~hgvmodel.trajectory.Trajectory`."""
+"""Read a solved (or any) model's values back as an SI :class:`~hgvmodel.trajectory.Trajectory`,
+phase by phase."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from hgvmodel.phases import phase_view
 from hgvmodel.physics.dynamics import STATE_NAMES, STATE_UNITS, rate_name
 from hgvmodel.problem import GlideProblem
 from hgvmodel.trajectory import Trajectory
@@ -12,9 +14,18 @@ from hgvmodel.transcription.context import TIME_UNIT_S, control_names, rate_cont
 
 
 def trajectory_from_model(model) -> Trajectory:
-    """The model's current values as an SI :class:`Trajectory` (at every point of ``tau``);
-    a control that is a state (``problem.control_rates``) brings its rate, ``<control>_rate``
-    [rad/s], among the controls."""
+    """The model's current values as an SI :class:`Trajectory`: its phases' trajectories
+    (:func:`phase_trajectory`) as its problem's (:meth:`.PhaseView.trajectory`: the one
+    phase's own, or a :class:`~hgvmodel.trajectory.PhasedTrajectory` of several)."""
+    view = phase_view(model.hgv_problem)
+    return view.trajectory([phase_trajectory(block) for block in view.blocks(model)])
+
+
+def phase_trajectory(model) -> Trajectory:
+    """A phase's current values (``model``: the model itself or a phase's block) as an SI
+    :class:`Trajectory` (at every point of ``tau``); a control that is a state
+    (``problem.control_rates``) brings its rate, ``<control>_rate`` [rad/s], among the
+    controls."""
     problem: GlideProblem = model.hgv_problem
     tau = np.array(list(model.tau))
     final_time = model.final_time.value * TIME_UNIT_S

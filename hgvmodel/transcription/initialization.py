@@ -4,40 +4,24 @@ from __future__ import annotations
 
 import numpy as np
 
-from hgvmodel import registry
-from hgvmodel.errors import InputError
 from hgvmodel.lean_imports import pyomo_core
 from hgvmodel.physics.dynamics import STATE_NAMES, STATE_UNITS, rate_name
 from hgvmodel.physics.mathns import NUMPY
 from hgvmodel.problem import GlideProblem
 from hgvmodel.trajectory import Trajectory
 from hgvmodel.transcription.collocation import collocation_times
-from hgvmodel.transcription.context import (
-    TIME_UNIT_S,
-    control_names,
-    rate_controls,
-    set_objective_parameters,
-)
+from hgvmodel.transcription.context import TIME_UNIT_S, control_names, rate_controls
 from hgvmodel.transcription.control_rates import apply_rate_bounds, guess_rate
 
 #: Smallest final time a model accepts [s] (the right-hand sides are multiplied by it).
 MIN_FINAL_TIME_S = 1.0e-3
 
 
-def apply_problem_data(model, problem: GlideProblem, *, objective: bool = True) -> None:
-    """Set bounds, fixed boundary values, limit parameters and (unless ``objective`` is
-    False: a phase of a multi-phase model, whose objective is the whole model's) the
-    objective's continuation parameters of ``model`` from ``problem``.
-
-    Only what :meth:`GlideProblem.structure_key` leaves out may differ from the problem the
-    model was built for (bounds, boundary conditions, limits, objective parameters).
-    """
-    built_for: GlideProblem = model.hgv_problem
-    if built_for.structure_key() != problem.structure_key():
-        raise InputError(
-            "problem differs in structure (vehicle, objective, mesh or path-constraint kinds) "
-            "from the one this model was built for; build a new model"
-        )
+def apply_phase_data(model, problem: GlideProblem) -> None:
+    """Set bounds, fixed boundary values and limit parameters of ``model`` (a model's phase:
+    the model itself or a phase's block) from ``problem``, the phase's GlideProblem (the
+    whole model's data, its objective's parameters included, is
+    :func:`.build.apply_problem_data`'s)."""
     tau = list(model.tau)
     for name in STATE_NAMES:
         _apply_state_data(model, problem, name, tau)
@@ -50,10 +34,6 @@ def apply_problem_data(model, problem: GlideProblem, *, objective: bool = True) 
     model.final_time.setub(high / TIME_UNIT_S)
     for constraint in problem.path_constraints:
         constraint.set_limits(model, problem.planet)
-    if objective:
-        set_objective_parameters(
-            model, registry.objectives.create(problem.objective, **problem.objective_options)
-        )
     model.hgv_problem = problem
 
 

@@ -2,7 +2,7 @@
 deep copy (Pyomo's ``clone`` walks every component, expression node and slot: ~0.1 s for a
 50 x 3 model; copying the state takes ~2 ms).
 
-A model from :func:`~hgvmodel.transcription.models.build_model` starts a *lineage*: it and
+A model from :func:`~hgvmodel.transcription.build.build_model` starts a *lineage*: it and
 all its clones share one :class:`Lineage` token. After building, hgvmodel changes a model
 only in its *state* -- variable values, bounds, fixed flags and domains, mutable parameter
 values, the active flags of components, blocks, constraints and objectives, objective senses,
