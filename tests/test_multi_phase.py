@@ -19,7 +19,7 @@ from hgvmodel.continuation.store import StepStore
 from hgvmodel.phases import MultiPhaseProblem, Phase, Waypoint
 from hgvmodel.problem import Mesh
 from hgvmodel.trajectory import PhasedTrajectory
-from hgvmodel.transcription import build_model
+from hgvmodel.transcription import build_model, trajectory_from_model
 from hgvmodel.transcription.context import MultiPhaseContext
 
 pytestmark = pytest.mark.solver
@@ -177,3 +177,51 @@ def test_a_multi_phase_objective_sees_the_whole_trajectory_only():
         context.state(0.0)
     assert model.find_component("link_altitude") is not None
     assert len(model.link_altitude) == 1 and model.find_component("link_bank") is None
+
+
+def test_a_glide_problem_is_the_one_phase_case_of_the_same_path(single):
+    """One builder, one extraction, one re-propagation: a GlideProblem's one phase is its
+    model itself, its trajectory that phase's, and verifying it with its vehicle as the one
+    phase's gives the same check."""
+    from hgvmodel_studies import shuttle
+
+    from hgvmodel.phases import phase_view
+
+    problem = shuttle.problem(elements=50)
+    view = phase_view(problem)
+    assert view.top_level and view.problems == (problem,) and view.column_prefixes == ("",)
+    model = single.outcome("single").model
+    assert view.blocks(model) == [model]
+    assert model.find_component("phases") is None and model.find_component("link_altitude") is None
+
+    trajectory = single.outcome("single").trajectory
+    assert len(trajectory.phases) == 1 and trajectory.phases[0] is trajectory
+    assert trajectory.with_phases([trajectory]) is trajectory
+    alone = verify(trajectory, problem.vehicle, problem.planet)
+    as_phases = verify(trajectory, view.vehicles, problem.planet)
+    assert as_phases.max_state_error == alone.max_state_error
+    assert not isinstance(as_phases.propagated, PhasedTrajectory)
+    np.testing.assert_array_equal(as_phases.element_errors, alone.element_errors)
+
+
+def test_one_named_phase_is_a_block_without_links():
+    from hgvmodel_studies import shuttle
+
+    problem = MultiPhaseProblem(
+        phases=(
+            Phase(
+                name="only",
+                bounds=shuttle.BOUNDS,
+                initial=shuttle.INITIAL,
+                final=shuttle.FINAL,
+                mesh=Mesh(elements=4),
+            ),
+        ),
+        vehicle=shuttle.SHUTTLE,
+        objective="crossrange",
+        planet=shuttle.PLANET,
+    )
+    model = build_model(problem)
+    assert len(model.phases) == 1 and model.find_component("link_altitude") is None
+    trajectory = trajectory_from_model(model)
+    assert isinstance(trajectory, PhasedTrajectory) and trajectory.phase_names == ("only",)

@@ -95,7 +95,9 @@ def _finite_heat_rate(name, model, state, controls, vehicle, planet) -> np.ndarr
     return rate
 
 
-def trajectory_frame(trajectory: Trajectory, vehicle: Vehicle, planet: Planet) -> pd.DataFrame:
+def trajectory_frame(
+    trajectory: Trajectory, vehicle: Vehicle | list[Vehicle] | tuple[Vehicle, ...], planet: Planet
+) -> pd.DataFrame:
     """One row per node: states, controls and derived quantities in display units (the rate
     of a control that was a state, ``<control>_rate_deg_s``, after the controls).
 

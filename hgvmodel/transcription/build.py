@@ -13,8 +13,12 @@ and resume keys rest on those names), a :class:`~hgvmodel.phases.MultiPhaseProbl
 the kind of problem but the objective's view of the model: a GlideProblem's objective sees its
 phase node by node (:class:`.TranscriptionContext`), a multi-phase objective the whole
 trajectory (:class:`.MultiPhaseContext`).
-Time is normalized, ``tau = t / t_f`` in [0, 1], and every right-hand side is multiplied by
-the free final time. Variables are scaled for conditioning (the user-facing API stays SI):
+
+A phase's components are below (a GlideProblem's model; the block ``phases[k]`` of a
+multi-phase model has them all but ``objective_parameter``, ``objective_value`` and
+``objective``, which are the model's). Time is normalized, ``tau = t / t_f`` in [0, 1], and
+every right-hand side is multiplied by the free final time. Variables are scaled for
+conditioning (the user-facing API stays SI):
 
 =========================  =================  ==============================================
 component                  unit               meaning
