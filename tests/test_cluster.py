@@ -125,7 +125,8 @@ def test_the_thesis_on_a_real_cluster_survives_a_killed_worker(tmp_path, cluster
     os.kill(victim, signal.SIGKILL)
     assert remote.wait(timeout=900) == 0, "".join(lines)
     reader.join()
-    executor = json.loads((tmp_path / "remote" / "manifest.json").read_text())["executor"]
+    manifest = json.loads((tmp_path / "remote" / "manifest.json").read_text())
+    executor = manifest["payload"]["executor"]
     assert executor["executor"] == "dask" and executor["scheduler"] == address
     local = subprocess.run(
         [*command, str(tmp_path / "local")], capture_output=True, text=True, timeout=900

@@ -1,5 +1,5 @@
-"""Sweeps: many related solves of one problem as Dask tasks, with warm starts, resume and one
-result table.
+"""Sweeps: many related solves of one problem as tasks (serial or on Dask), with warm starts,
+resume and one result table.
 
 =================  ==========================================================================
 module             what is there
@@ -9,8 +9,7 @@ module             what is there
 ``paths``          parameters named by path into a problem (``vehicle.mass_kg``, ...)
 ``spec``           the TOML sweep file (:func:`load_sweep`)
 ``base``           the base problem and the solution that seeds the chains
-``tasks``          what a Dask task runs in its worker: one chain of points
-``cluster``        the Dask client: a ``LocalCluster`` or a scheduler by address
+``tasks``          what a chain task does where it runs: one chain of points
 ``outputs``        the stored points, ``sweep.parquet``/``sweep.csv``, the manifest
 ``runner``         :func:`run_sweep`
 =================  ==========================================================================
