@@ -17,7 +17,8 @@ import pytest
 
 from hgvmodel.continuation import Propagate
 from hgvmodel.errors import InputError
-from hgvmodel.execution import SerialExecutor, executor_for
+from hgvmodel.execution import DaskExecutor, SerialExecutor, executor_for
+from hgvmodel.execution.cluster import dask_client
 from hgvmodel.physics.vehicle import HARV
 from hgvmodel.study import Study, StudyResult, TwoPartReport, products
 
@@ -82,7 +83,8 @@ def test_figures_and_the_report_draft_are_tasks_and_the_finish_sees_every_figure
     result = _result()
     kinds = [p.kind for p in products.product_list(result, tmp_path, figures=True)]
     assert kinds == [products.DRAFT, *[products.PLAN] * len(NAMES)]  # the draft starts first
-    with executor_for(workers=2) as executor:
+    with dask_client(None, 2) as client:  # a cluster that is up: every task goes there
+        executor = DaskExecutor(client)
         products.write_products(result, tmp_path, figures=True, executor=executor)
     report = _report(tmp_path)
     assert report["figures"] == [f"{name}.png" for name in NAMES]  # finished after them all

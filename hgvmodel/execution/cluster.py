@@ -22,8 +22,11 @@ from __future__ import annotations
 
 import logging
 import os
+import threading
+import warnings
 from collections.abc import Iterator
-from contextlib import contextmanager
+from concurrent.futures import Future
+from contextlib import ExitStack, contextmanager
 
 from hgvmodel.errors import InputError
 from hgvmodel.execution.executor import DaskExecutor, Executor, SerialExecutor, using
@@ -72,13 +75,46 @@ def executor_for(
         with using(SerialExecutor()) as executor:
             yield executor
         return
-    with dask_client(scheduler, count, preload=preload) as client:
-        executor = DaskExecutor(client)
+    with ExitStack() as stack:
+        if scheduler is None:  # started in the background; the first tasks run here meanwhile
+            starting = stack.enter_context(_starting_cluster(count, preload))
+            executor = DaskExecutor(starting=starting, workers=count)
+        else:
+            executor = DaskExecutor(stack.enter_context(dask_client(scheduler)))
+        stack.callback(executor.close)
+        stack.enter_context(using(executor))
+        yield executor
+
+
+@contextmanager
+def _starting_cluster(count: int, preload: tuple[str, ...]) -> Iterator[Future]:
+    """A :class:`~concurrent.futures.Future` of the client of a local cluster started in a
+    background thread; on exit the cluster is closed (once it is up). A cluster that failed
+    to start is an error where its client is asked for, and a warning if it never was."""
+    stack = ExitStack()
+    future: Future = Future()
+
+    def start() -> None:
         try:
-            with using(executor):
-                yield executor
-        finally:
-            executor.close()
+            future.set_result(stack.enter_context(_local(count, preload)))
+        except BaseException as error:  # noqa: BLE001 -- handed to whoever asks for it
+            future.set_exception(error)
+
+    thread = threading.Thread(target=start, name="hgv-local-cluster", daemon=True)
+    thread.start()
+    try:
+        yield future
+    finally:
+        thread.join()
+        stack.close()
+    error = future.exception()
+    if error is not None:
+        warnings.warn(
+            f"the local Dask cluster did not start ({type(error).__name__}: {error}); "
+            "the run's tasks ran in this process",
+            RuntimeWarning,
+            stacklevel=3,
+        )
 
 
 @contextmanager
@@ -100,7 +136,8 @@ def dask_client(scheduler=None, workers: int | None = None, *, preload: tuple[st
         finally:
             client.close()
         return
-    yield from _local(usable_cpus() if workers is None else workers, preload)
+    with _local(usable_cpus() if workers is None else workers, preload) as client:
+        yield client
 
 
 def _connect(address: str):
@@ -187,6 +224,7 @@ def _start_method(preload: tuple[str, ...]) -> Iterator[None]:
 LOCAL_SETTINGS = {"distributed.worker.profile.enabled": False}
 
 
+@contextmanager
 def _local(count: int, preload: tuple[str, ...]):
     import dask
     from distributed import Client, LocalCluster

@@ -249,27 +249,30 @@ class SerialExecutor(Executor):
     def _run_through(self, target: Handle) -> None:
         """Run the pending tasks in submission order up to ``target``."""
         while self._pending and not target.done:
-            self._run(self._pending.pop(0))
-
-    def _run(self, handle: Handle) -> None:
-        failed = next((a.error for a in handle.args if isinstance(a, Handle) and a.error), None)
-        if failed is None:
-            token = _SINK.set(handle.on_publish or _drop)
-            try:
-                handle.value = handle.function(*(_value_of(a) for a in handle.args))
-            except Exception as error:  # noqa: BLE001 -- handed back as the task's failure
-                handle.error = error
-            finally:
-                _SINK.reset(token)
-        else:
-            handle.error = failed
-        handle.done = True
+            run_here(self._pending.pop(0))
 
     def cancel(self, handles) -> None:
         for handle in handles:
             if not handle.done and handle in self._pending:
                 self._pending.remove(handle)
                 handle.done, handle.error = True, TaskCancelled(handle.name)
+
+
+def run_here(handle: Handle) -> None:
+    """Run ``handle``'s task in this process (its inputs done): what it publishes goes to its
+    ``on_publish`` at once; an error is kept as its result, an interrupt propagates."""
+    failed = next((a.error for a in handle.args if isinstance(a, Handle) and a.error), None)
+    if failed is None:
+        token = _SINK.set(handle.on_publish or _drop)
+        try:
+            handle.value = handle.function(*(_value_of(a) for a in handle.args))
+        except Exception as error:  # noqa: BLE001 -- handed back as the task's failure
+            handle.error = error
+        finally:
+            _SINK.reset(token)
+    else:
+        handle.error = failed
+    handle.done = True
 
 
 def _drop(item: object) -> None:
@@ -289,40 +292,108 @@ class DaskExecutor(Executor):
 
     What the run's tasks publish travels on a Dask event topic of its own, received on the
     client's thread and handed on in the waiting thread; its stop request is a
-    ``distributed.Event``."""
+    ``distributed.Event``.
 
-    def __init__(self, client) -> None:
+    Given ``starting`` (a :class:`concurrent.futures.Future` of the client of a local
+    cluster being started in the background) instead of ``client``, the tasks whose inputs
+    are ready run here, one after the other in submission order, until the cluster is up
+    (this process has the stack imported, the cluster's workers are still importing it):
+    the first steps of a study do not wait for the workers. From then on every task goes to
+    the cluster, the results computed here sent along as its inputs. A task run here is run
+    as the serial executor runs it (its interrupts included)."""
+
+    def __init__(self, client=None, *, starting=None, workers: int = 1) -> None:
         super().__init__()
-        self.client = client
         self.topic = f"hgv-progress-{self._token}"
         self._received: queue.SimpleQueue = queue.SimpleQueue()
         self._handles: dict[str, Handle] = {}
         self._handed: dict[str, set[int]] = {}  # task key -> numbers of the items handed on
+        self._here: list[Handle] = []  # submitted while the cluster starts, not sent yet
+        self._sent: dict[str, object] = {}  # key of a result made here -> its future
+        self._client, self._starting, self._planned = None, starting, workers
+        self._description: dict | None = None
+        if client is not None:
+            self._attach(client)
+
+    def _attach(self, client) -> None:
+        self._client = client
         client.subscribe_topic(self.topic, self._received.put)
+        self._description = {
+            "executor": "dask",
+            "scheduler": client.scheduler.address,
+            "workers": self.workers,
+        }
+
+    @property
+    def client(self):
+        """The ``distributed.Client`` (waits for a local cluster that is starting)."""
+        if self._client is None:
+            self._attach(self._starting.result())
+        return self._client
+
+    def _ready(self) -> bool:
+        return self._client is not None or self._starting is None or self._starting.done()
 
     @property
     def workers(self) -> int:
-        return max(1, len(self.client.scheduler_info().get("workers", {})))
+        if self._client is None:
+            return self._planned
+        return max(1, len(self._client.scheduler_info().get("workers", {})))
 
     def submit(self, function, *args, key, on_publish=None) -> Handle:
         handle = self._handle(key, function, args, on_publish)
-        arguments = [a.future if isinstance(a, Handle) else a for a in args]
+        self._handles[handle.key] = handle
+        if self._ready():
+            self._send(handle)
+        else:
+            self._here.append(handle)
+        return handle
+
+    def _send(self, handle: Handle) -> None:
+        arguments = [self._future_of(a) if isinstance(a, Handle) else a for a in handle.args]
         channel = (self.topic, f"{self.topic}-stop")
         handle.future = self.client.submit(
-            run_on_worker, function, channel, *arguments, key=handle.key, pure=False
+            run_on_worker, handle.function, channel, *arguments, key=handle.key, pure=False
         )
-        self._handles[handle.key] = handle
-        return handle
+
+    def _future_of(self, handle: Handle):
+        """The future of ``handle``'s result: its task's, or (a result made here) one that
+        holds the value, made once."""
+        if handle.future is not None:
+            return handle.future
+        if handle.key not in self._sent:
+            value = handle.value
+            if handle.function is not None:  # a task's result, as a worker would send it
+                value = TaskOutput(value=handle.value, error=handle.error)
+            # on every worker: the tasks that take it are not all sent to one of them
+            self._sent[handle.key] = self.client.scatter(value, broadcast=True, hash=False)
+        return self._sent[handle.key]
 
     def share(self, value, *, key) -> Handle:
         # a task that returns the value, not scattered data: if the worker holding it dies,
         # the scheduler computes it again from the task, which it keeps
         handle = self._handle(key)
-        handle.future = self.client.submit(_shared, value, key=handle.key, pure=False)
+        if self._ready():
+            handle.future = self.client.submit(_shared, value, key=handle.key, pure=False)
+        else:
+            handle.done, handle.value = True, value
         return handle
 
     def completed(self, handles, *, finish_running=None):
-        pending = {handle.future: handle for handle in handles}
+        handles = list(handles)
+        yielded: set[str] = set()
+        for handle in self._run_while_starting():
+            if handle in handles:
+                yielded.add(handle.key)
+                yield self._completion_here(handle)
+        for handle in list(self._here):  # the cluster is up: the rest goes there
+            self._here.remove(handle)
+            self._send(handle)
+        for handle in handles:
+            if handle.future is None and handle.key not in yielded:  # done here already
+                yielded.add(handle.key)
+                yield self._completion_here(handle)
+        pending = {h.future: h for h in handles if h.key not in yielded}
         region = interrupts.deferred(finish_running) if finish_running else nullcontext()
         try:
             with region:
@@ -330,6 +401,22 @@ class DaskExecutor(Executor):
         finally:  # an interrupt or an error here or in the caller: the rest is not wanted
             if pending:
                 self.client.cancel(list(pending))
+
+    def _run_while_starting(self) -> Iterator[Handle]:
+        """Run here the waiting tasks whose inputs are ready, until the cluster is up."""
+        while self._here and not self._ready():
+            ready = [h for h in self._here if all(a.done for a in _handles_in(h.args))]
+            if not ready:
+                return
+            handle = ready[0]
+            self._here.remove(handle)
+            run_here(handle)
+            yield handle
+
+    @staticmethod
+    def _completion_here(handle: Handle) -> Completion:
+        cancelled = isinstance(handle.error, TaskCancelled)
+        return Completion(handle, handle.value, None if cancelled else handle.error, cancelled)
 
     def _wait(self, pending: dict) -> Iterator[Completion]:
         stopping = False
@@ -395,26 +482,36 @@ class DaskExecutor(Executor):
         self.client.run(function, *args)
 
     def cancel(self, handles) -> None:
+        for handle in handles:
+            if handle in self._here:
+                self._here.remove(handle)
+                handle.done, handle.error = True, TaskCancelled(handle.name)
         futures = [h.future for h in handles if h.future is not None and not h.future.done()]
         if futures:
             self.client.cancel(futures)
 
     def close(self) -> None:
+        if self._client is None:
+            return
         try:
-            self.client.unsubscribe_topic(self.topic)
+            self._client.unsubscribe_topic(self.topic)
         except Exception:  # noqa: BLE001 -- the client may be closing already
             pass
 
     def describe(self) -> dict:
-        return {
-            "executor": "dask",
-            "scheduler": self.client.scheduler.address,
-            "workers": self.workers,
-        }
+        if self._description is None:
+            if self._starting is None or not self._starting.done():
+                return {"executor": "dask", "scheduler": None, "workers": self._planned}
+            self.client  # noqa: B018 -- attaches the started client
+        return dict(self._description)
 
 
 def _shared(value):
     return value
+
+
+def _handles_in(args: tuple) -> list[Handle]:
+    return [argument for argument in args if isinstance(argument, Handle)]
 
 
 def run_on_worker(function: Callable, channel: tuple[str, str], *args) -> TaskOutput:

@@ -1,0 +1,90 @@
+"""The executors (hgvmodel.execution): the serial one and the Dask one give the same values,
+hand on what a task publishes once and in order, raise a Dask task's warnings again here, fail
+the tasks that take a failed task's result with its error; a local cluster that is starting
+lets the tasks run here meanwhile, and the rest on its workers."""
+
+from __future__ import annotations
+
+import os
+import time
+import warnings
+
+import pytest
+
+from hgvmodel.execution import DaskExecutor, SerialExecutor, publish
+from hgvmodel.execution.cluster import dask_client, executor_for
+
+
+def _square(x: int) -> tuple[int, int]:
+    for part in range(3):
+        publish((x, part))
+    return x * x, os.getpid()
+
+
+def _add(a: tuple, b: int) -> int:
+    return a[0] + b
+
+
+def _warn(x: int) -> int:
+    warnings.warn(f"careful with {x}", UserWarning, stacklevel=1)
+    return x
+
+
+def _fail(x: int) -> int:
+    raise ValueError(f"no {x}")
+
+
+def _graph(executor, received: list) -> list:
+    first = executor.submit(_square, 3, key="square", on_publish=received.append)
+    second = executor.submit(_add, first, 10, key="add")
+    failed = executor.submit(_fail, 1, key="fail")
+    after = executor.submit(_add, failed, 1, key="after")
+    completions = {c.handle.name: c for c in executor.completed([first, second, failed, after])}
+    return [
+        completions["square"].value[0],
+        completions["add"].value,
+        str(completions["fail"].error),
+        str(completions["after"].error),
+    ]
+
+
+@pytest.fixture(scope="module")
+def client():
+    with dask_client(None, 2) as started:
+        yield started
+
+
+def test_serial_and_dask_give_the_same_values_and_hand_on_what_was_published(client):
+    serial, dask = [], []
+    expected = [9, 19, "no 1", "no 1"]  # a task taking a failed result fails with its error
+    assert _graph(SerialExecutor(), serial) == expected
+    assert _graph(DaskExecutor(client), dask) == expected
+    assert serial == dask == [(3, 0), (3, 1), (3, 2)]  # each item once, in order
+
+
+def test_a_dask_task_s_warnings_are_raised_here(client):
+    executor = DaskExecutor(client)
+    with pytest.warns(UserWarning, match="careful with 4"):
+        assert executor.map(_warn, [4], key="warn") == [4]
+
+
+def test_values_raise_the_first_error(client):
+    for executor in (SerialExecutor(), DaskExecutor(client)):
+        with pytest.raises(ValueError, match="no 2"):
+            executor.values([executor.submit(_fail, 2, key="f")])
+
+
+def _slow_square(x: int) -> tuple[int, int]:
+    time.sleep(0.3)
+    return _square(x)
+
+
+def test_a_starting_local_cluster_runs_the_first_tasks_here_and_the_rest_on_its_workers():
+    with executor_for(workers=2) as executor:
+        handles = [executor.submit(_slow_square, x, key=f"s{x}") for x in range(40)]
+        values = executor.values(handles)
+        assert executor.describe()["workers"] == 2
+    assert [value for value, _ in values] == [x * x for x in range(40)]
+    pids = [pid for _, pid in values]
+    assert pids[0] == os.getpid()  # the cluster was still starting
+    assert len(set(pids) - {os.getpid()}) == 2  # then both of its workers took tasks
