@@ -30,7 +30,7 @@ from hgvmodel.errors import InputError
 from hgvmodel.physics.dynamics import STATE_NAMES
 from hgvmodel.physics.planet import EARTH_THESIS, Planet
 from hgvmodel.physics.vehicle import Vehicle
-from hgvmodel.problem import BoundaryConditions, Bounds, GlideProblem, Mesh
+from hgvmodel.problem import BoundaryConditions, Bounds, GlideProblem, Mesh, ReadOnlyOptions
 from hgvmodel.trajectory import PhasedTrajectory, Trajectory
 from hgvmodel.validation import (
     require_bool,
@@ -157,7 +157,7 @@ class Phase:
 
 
 @dataclass(frozen=True, kw_only=True)
-class MultiPhaseProblem:
+class MultiPhaseProblem(ReadOnlyOptions):
     """A glide trajectory in phases, with one objective.
 
     Parameters

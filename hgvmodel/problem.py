@@ -186,8 +186,25 @@ class Mesh:
             object.__setattr__(self, "element_boundaries", edges)
 
 
+class ReadOnlyOptions:
+    """A problem's ``objective_options`` are read-only (a ``MappingProxyType``), which the
+    standard library's ``pickle`` refuses: they are pickled as a dict and made read-only
+    again. Dask pickles a task's arguments with ``pickle`` first and only falls back to
+    ``cloudpickle`` (several times slower on a study's results) for what ``pickle`` refuses."""
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["objective_options"] = dict(state["objective_options"])
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        state = dict(state)
+        state["objective_options"] = MappingProxyType(dict(state["objective_options"]))
+        self.__dict__.update(state)
+
+
 @dataclass(frozen=True, kw_only=True)
-class GlideProblem:
+class GlideProblem(ReadOnlyOptions):
     """A glide trajectory optimization problem.
 
     Parameters

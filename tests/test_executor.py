@@ -1,6 +1,7 @@
-"""The executors (hgvmodel.execution): the serial one and the Dask one give the same values,
-hand on what a task publishes once and in order, raise a Dask task's warnings again here, fail
-the tasks that take a failed task's result with its error; a local cluster that is starting
+"""The executors (hgvmodel.execution): the serial one and the Dask one (sending each task
+when submitted, or as a pool) give the same values, hand on what a task publishes once and in
+order, raise a Dask task's warnings again here, fail the tasks that take a failed task's result
+with its error; a pool starts the waiting tasks by priority; a local cluster that is starting
 lets the tasks run here meanwhile, and the rest on its workers."""
 
 from __future__ import annotations
@@ -88,3 +89,44 @@ def test_a_starting_local_cluster_runs_the_first_tasks_here_and_the_rest_on_its_
     pids = [pid for _, pid in values]
     assert pids[0] == os.getpid()  # the cluster was still starting
     assert len(set(pids) - {os.getpid()}) == 2  # then both of its workers took tasks
+
+
+def _started_at(label: str, seconds: float) -> tuple[str, float]:
+    started = time.time()
+    time.sleep(seconds)
+    return label, started
+
+
+def test_a_pool_starts_the_waiting_tasks_by_priority_then_in_submission_order(client):
+    executor = DaskExecutor(client, workers=2, pool=True)
+    blockers = [executor.submit(_started_at, f"b{i}", 0.5, key=f"b{i}") for i in range(2)]
+    waiting = [  # p5b runs longest: the slot p5a frees goes to p0 (above low), p0's to low
+        executor.submit(_started_at, label, seconds, key=label, priority=priority)
+        for label, seconds, priority in [
+            ("p0", 0.05, 0),
+            ("p5a", 0.05, 5),
+            ("low", 0.05, -1),
+            ("p5b", 0.5, 5),
+        ]
+    ]
+    assert sum(h.future is not None for h in blockers + waiting) == 2  # one per worker
+    started = dict(executor.values(blockers + waiting))
+    order = sorted(["p0", "p5a", "low", "p5b"], key=started.get)
+    assert set(order[:2]) == {"p5a", "p5b"} and order[2:] == ["p0", "low"]
+    assert started["low"] < started["p5b"] + 0.5  # in p0's slot, not after p5b
+    assert min(started[label] for label in order) > max(started["b0"], started["b1"])
+
+
+def test_a_pool_gives_the_same_values_and_cancels_what_it_has_not_sent(client):
+    received = []
+    assert _graph(DaskExecutor(client, workers=2, pool=True), received) == [9, 19, "no 1", "no 1"]
+    assert received == [(3, 0), (3, 1), (3, 2)]
+    executor = DaskExecutor(client, workers=1, pool=True)
+    running = executor.submit(_started_at, "running", 0.3, key="running")
+    queued = executor.submit(_started_at, "queued", 0.0, key="queued")
+    after = executor.submit(_add, (1,), 1, key="independent")
+    taking = executor.submit(_started_at, queued, 0.0, key="taking")
+    executor.cancel([queued])
+    completions = {c.handle.name: c for c in executor.completed([running, queued, after, taking])}
+    assert completions["running"].ok and completions["independent"].value == 2
+    assert completions["queued"].cancelled and completions["taking"].cancelled

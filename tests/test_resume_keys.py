@@ -358,3 +358,21 @@ def test_an_edited_plugin_recomputes_exactly_what_uses_it(coefficient_plugin, tm
     clean = tmp_path / "clean"
     _study(clean)
     _assert_same_outputs(out, clean)
+
+
+def test_a_problem_pickles_with_the_standard_library_to_an_equal_problem_and_key():
+    """Dask pickles a task's arguments with ``pickle`` and falls back to the slower
+    ``cloudpickle`` only where it must: a problem's read-only objective options do not
+    force the fallback, and come back read-only, equal and with the same fingerprint."""
+    import pickle
+
+    from test_phases_problem import _problem
+
+    from hgvmodel.phases import Phase
+
+    phased = _problem(Phase(name="glide"), Phase(name="dive"))
+    for original in (UNCONSTRAINED, phased):
+        copy = pickle.loads(pickle.dumps(original))
+        assert copy == original and fingerprint(copy) == fingerprint(original)
+        with pytest.raises(TypeError):
+            copy.objective_options["x"] = 1  # still read-only

@@ -78,7 +78,7 @@ def executor_for(
     with ExitStack() as stack:
         if scheduler is None:  # started in the background; the first tasks run here meanwhile
             starting = stack.enter_context(_starting_cluster(count, preload))
-            executor = DaskExecutor(starting=starting, workers=count)
+            executor = DaskExecutor(starting=starting, workers=count, pool=True)
         else:
             executor = DaskExecutor(stack.enter_context(dask_client(scheduler)))
         stack.callback(executor.close)

@@ -117,6 +117,7 @@ class Handle:
     function: Callable | None = None
     args: tuple = ()
     on_publish: Callable[[object], None] | None = None
+    priority: int = 0
     future: object = None  # the Dask future
     done: bool = False
     value: object = None
@@ -170,8 +171,12 @@ class Executor(ABC):
         *args,
         key: str,
         on_publish: Callable[[object], None] | None = None,
+        priority: int = 0,
     ) -> Handle:
-        """Submit ``function(*args)`` (handles among ``args`` given as their results)."""
+        """Submit ``function(*args)`` (handles among ``args`` given as their results).
+        ``priority``: of the tasks waiting for a worker, those of higher priority start
+        first (equal ones in submission order); the serial executor runs every task in
+        submission order."""
 
     @abstractmethod
     def share(self, value: object, *, key: str) -> Handle:
@@ -229,7 +234,7 @@ class SerialExecutor(Executor):
         super().__init__()
         self._pending: list[Handle] = []
 
-    def submit(self, function, *args, key, on_publish=None) -> Handle:
+    def submit(self, function, *args, key, on_publish=None, priority=0) -> Handle:
         handle = self._handle(key, function, args, on_publish)
         self._pending.append(handle)
         return handle
@@ -294,6 +299,13 @@ class DaskExecutor(Executor):
     client's thread and handed on in the waiting thread; its stop request is a
     ``distributed.Event``.
 
+    ``pool=True`` (the local cluster hgv starts, of ``workers`` single-threaded workers)
+    drives the cluster as a pool: a task is sent when its inputs are finished and a worker
+    is free, the highest ``priority`` first, then in submission order, while this process
+    waits in :meth:`completed` (Dask's scheduler places a task whose inputs are not finished
+    on a worker at once, whose queue it then waits in). Otherwise (a scheduler of the
+    user's, which may add workers as tasks arrive) every task is sent when submitted.
+
     Given ``starting`` (a :class:`concurrent.futures.Future` of the client of a local
     cluster being started in the background) instead of ``client``, the tasks whose inputs
     are ready run here, one after the other in submission order, until the cluster is up
@@ -302,15 +314,17 @@ class DaskExecutor(Executor):
     the cluster, the results computed here sent along as its inputs. A task run here is run
     as the serial executor runs it (its interrupts included)."""
 
-    def __init__(self, client=None, *, starting=None, workers: int = 1) -> None:
+    def __init__(self, client=None, *, starting=None, workers: int = 1, pool=False) -> None:
         super().__init__()
         self.topic = f"hgv-progress-{self._token}"
         self._received: queue.SimpleQueue = queue.SimpleQueue()
         self._handles: dict[str, Handle] = {}
         self._handed: dict[str, set[int]] = {}  # task key -> numbers of the items handed on
-        self._here: list[Handle] = []  # submitted while the cluster starts, not sent yet
+        self._queued: list[Handle] = []  # submitted, not sent (nor run here) yet
+        self._running: list[Handle] = []  # sent to the pool, not finished
         self._sent: dict[str, object] = {}  # key of a result made here -> its future
         self._client, self._starting, self._planned = None, starting, workers
+        self._pool = pool
         self._description: dict | None = None
         if client is not None:
             self._attach(client)
@@ -336,24 +350,52 @@ class DaskExecutor(Executor):
 
     @property
     def workers(self) -> int:
-        if self._client is None:
+        if self._client is None or self._pool:
             return self._planned
         return max(1, len(self._client.scheduler_info().get("workers", {})))
 
-    def submit(self, function, *args, key, on_publish=None) -> Handle:
+    def submit(self, function, *args, key, on_publish=None, priority=0) -> Handle:
         handle = self._handle(key, function, args, on_publish)
+        handle.priority = priority
         self._handles[handle.key] = handle
+        self._queued.append(handle)
         if self._ready():
-            self._send(handle)
-        else:
-            self._here.append(handle)
+            self._dispatch()
         return handle
+
+    def _dispatch(self) -> None:
+        """Send the queued tasks the cluster may start now (class docstring)."""
+        if not self._queued:
+            return
+        if not self._pool:
+            for handle in self._queued:
+                self._send(handle)
+            self._queued.clear()
+            return
+        self._running = [h for h in self._running if not h.future.done()]
+        free = self.workers - len(self._running)
+        if free <= 0:
+            return
+        for handle in [h for h in self._queued if any(map(_cancelled, _handles_in(h.args)))]:
+            self._queued.remove(handle)  # as Dask cancels the tasks that take a cancelled one
+            handle.done, handle.error = True, TaskCancelled(handle.name)
+        startable = [h for h in self._queued if all(map(_finished, _handles_in(h.args)))]
+        for handle in sorted(startable, key=lambda h: -h.priority)[:free]:
+            self._queued.remove(handle)
+            self._send(handle)
+            self._running.append(handle)
 
     def _send(self, handle: Handle) -> None:
         arguments = [self._future_of(a) if isinstance(a, Handle) else a for a in handle.args]
         channel = (self.topic, f"{self.topic}-stop")
         handle.future = self.client.submit(
-            run_on_worker, handle.function, channel, *arguments, key=handle.key, pure=False
+            run_on_worker,
+            handle.function,
+            channel,
+            *arguments,
+            key=handle.key,
+            pure=False,
+            priority=handle.priority,
         )
 
     def _future_of(self, handle: Handle):
@@ -366,14 +408,18 @@ class DaskExecutor(Executor):
             if handle.function is not None:  # a task's result, as a worker would send it
                 value = TaskOutput(value=handle.value, error=handle.error)
             # on every worker: the tasks that take it are not all sent to one of them
-            self._sent[handle.key] = self.client.scatter(value, broadcast=True, hash=False)
+            self._sent[handle.key] = self.client.scatter([value], broadcast=True, hash=False)[0]
         return self._sent[handle.key]
 
     def share(self, value, *, key) -> Handle:
-        # a task that returns the value, not scattered data: if the worker holding it dies,
-        # the scheduler computes it again from the task, which it keeps
         handle = self._handle(key)
-        if self._ready():
+        if self._ready() and self._pool:
+            # on every worker of the pool now: none has to fetch it from a worker whose
+            # task holds the interpreter (which delays the transfer by up to a second)
+            handle.future = self.client.scatter([value], broadcast=True, hash=False)[0]
+        elif self._ready():
+            # a task that returns the value, not scattered data: if the worker holding it
+            # dies, the scheduler computes it again from the task, which it keeps
             handle.future = self.client.submit(_shared, value, key=handle.key, pure=False)
         else:
             handle.done, handle.value = True, value
@@ -386,30 +432,27 @@ class DaskExecutor(Executor):
             if handle in handles:
                 yielded.add(handle.key)
                 yield self._completion_here(handle)
-        for handle in list(self._here):  # the cluster is up: the rest goes there
-            self._here.remove(handle)
-            self._send(handle)
         for handle in handles:
-            if handle.future is None and handle.key not in yielded:  # done here already
+            if handle.done and handle.future is None and handle.key not in yielded:  # ran here
                 yielded.add(handle.key)
                 yield self._completion_here(handle)
-        pending = {h.future: h for h in handles if h.key not in yielded}
+        pending = [h for h in handles if h.key not in yielded]
         region = interrupts.deferred(finish_running) if finish_running else nullcontext()
         try:
             with region:
                 yield from self._wait(pending)
         finally:  # an interrupt or an error here or in the caller: the rest is not wanted
             if pending:
-                self.client.cancel(list(pending))
+                self.cancel(pending)
 
     def _run_while_starting(self) -> Iterator[Handle]:
         """Run here the waiting tasks whose inputs are ready, until the cluster is up."""
-        while self._here and not self._ready():
-            ready = [h for h in self._here if all(a.done for a in _handles_in(h.args))]
+        while self._queued and not self._ready():
+            ready = [h for h in self._queued if all(a.done for a in _handles_in(h.args))]
             if not ready:
                 return
             handle = ready[0]
-            self._here.remove(handle)
+            self._queued.remove(handle)
             run_here(handle)
             yield handle
 
@@ -418,21 +461,27 @@ class DaskExecutor(Executor):
         cancelled = isinstance(handle.error, TaskCancelled)
         return Completion(handle, handle.value, None if cancelled else handle.error, cancelled)
 
-    def _wait(self, pending: dict) -> Iterator[Completion]:
+    def _wait(self, pending: list[Handle]) -> Iterator[Completion]:
         stopping = False
         while pending:
+            self._dispatch()
             self._hand_on_received()
-            finished = [future for future in pending if future.done()]
-            for future in finished:
-                yield self._completion(pending.pop(future))
+            finished = [h for h in pending if _finished(h)]
+            for handle in finished:
+                pending.remove(handle)
+                if handle.future is None:  # cancelled before it was sent
+                    yield self._completion_here(handle)
+                else:
+                    yield self._completion(handle)
             if interrupts.requested() and not stopping:
                 stopping = True
                 running = executing_keys(self.client)
-                waiting = [f for f in pending if f.key not in running]
-                self.client.cancel(waiting)
+                waiting = [h for h in pending if h.future is None or h.key not in running]
+                self.cancel(waiting)
                 self._ask_to_stop()
-                for future in waiting:
-                    yield Completion(pending.pop(future), cancelled=True)
+                for handle in waiting:
+                    pending.remove(handle)
+                    yield Completion(handle, cancelled=True)
             if not finished:
                 time.sleep(POLL_S)
         self._hand_on_received()
@@ -483,8 +532,8 @@ class DaskExecutor(Executor):
 
     def cancel(self, handles) -> None:
         for handle in handles:
-            if handle in self._here:
-                self._here.remove(handle)
+            if handle in self._queued:
+                self._queued.remove(handle)
                 handle.done, handle.error = True, TaskCancelled(handle.name)
         futures = [h.future for h in handles if h.future is not None and not h.future.done()]
         if futures:
@@ -512,6 +561,15 @@ def _shared(value):
 
 def _handles_in(args: tuple) -> list[Handle]:
     return [argument for argument in args if isinstance(argument, Handle)]
+
+
+def _cancelled(handle: Handle) -> bool:
+    return handle.future is None and isinstance(handle.error, TaskCancelled)
+
+
+def _finished(handle: Handle) -> bool:
+    """Whether ``handle``'s task has ended (here or on the cluster)."""
+    return handle.done or (handle.future is not None and handle.future.done())
 
 
 def run_on_worker(function: Callable, channel: tuple[str, str], *args) -> TaskOutput:

@@ -180,11 +180,17 @@ def _load_primals(nlp, x) -> None:
 
 
 def _multiplier_dicts(record, info) -> Multipliers:
+    """The multipliers as Python floats (a NumPy scalar each would be pickled ~10x slower:
+    a study's results travel to its tasks)."""
     variables, constraints = record.variable_names, record.constraint_names
+
+    def values(name: str) -> list[float]:
+        return np.asarray(info[name], dtype=float).tolist()
+
     return Multipliers(
-        constraints=dict(zip(constraints, np.asarray(info["mult_g"], dtype=float), strict=True)),
-        lower_bounds=dict(zip(variables, np.asarray(info["mult_x_L"], dtype=float), strict=True)),
-        upper_bounds=dict(zip(variables, np.asarray(info["mult_x_U"], dtype=float), strict=True)),
+        constraints=dict(zip(constraints, values("mult_g"), strict=True)),
+        lower_bounds=dict(zip(variables, values("mult_x_L"), strict=True)),
+        upper_bounds=dict(zip(variables, values("mult_x_U"), strict=True)),
     )
 
 

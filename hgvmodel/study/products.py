@@ -1,9 +1,11 @@
 """A study's figures and report, drawn as tasks of the run's executor.
 
 The tasks, the longest first: the study's ``figures`` function (one task, when the study
-has no figure plan), the draft of a :class:`~hgvmodel.study.definition.TwoPartReport`, the
-verification figures (one task per step), then the study's
-:data:`~hgvmodel.study.definition.FigurePlan`, one task per entry. Each task draws into a
+has no figure plan), the draft of a :class:`~hgvmodel.study.definition.TwoPartReport`, then
+the study's :data:`~hgvmodel.study.definition.FigurePlan`, one task per entry. The
+verification figures (one task per step, taking only that step's trajectories) need no
+analysis: a study submits them before its analyses, at a priority below every other task
+(:func:`submit_verification`). Each task draws into a
 scratch folder of its own where it runs and returns the files it wrote; this process writes
 them under ``OUT`` (atomically), so a worker needs no disk shared with it. Then, in this
 process, what needs every figure on disk: the report's ``finish`` (or a plain ``report``,
@@ -19,11 +21,13 @@ from __future__ import annotations
 import tempfile
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 from hgvmodel.continuation.store import folder_name
-from hgvmodel.execution import Executor, SerialExecutor
+from hgvmodel.execution import Executor, Handle, SerialExecutor
 from hgvmodel.storage import atomic_write_bytes
 from hgvmodel.study.definition import FigurePlan, StudyResult, TwoPartReport
 
@@ -41,23 +45,23 @@ class Product:
 
 
 def write_products(
-    result: StudyResult, out: Path, *, figures: bool, executor: Executor | None = None
+    result: StudyResult,
+    out: Path,
+    *,
+    figures: bool,
+    executor: Executor | None = None,
+    verification: dict[str, Handle] | None = None,
 ) -> None:
     """The figures (with ``figures``) and the report (the analyses' tables are on disk
     already: written with their key by :func:`~hgvmodel.study.outputs.store_analyses`, or
-    the ones it loaded); ``result.timings["figures_and_report_s"]`` records the time."""
+    the ones it loaded); ``result.timings["figures_and_report_s"]`` records the time.
+    ``verification``: the verification figures' tasks submitted earlier
+    (:func:`submit_verification`); those not among them are submitted here."""
     started = time.perf_counter()
     executor = executor or SerialExecutor()
     study = result.study
     products = product_list(result, out, figures=figures)
-    done = []
-    if products:
-        shared = executor.share(result, key=f"{study.name}-result")
-        handles = [
-            executor.submit(draw_product, shared, product, key=f"{study.name}-{i}-{product.kind}")
-            for i, product in enumerate(products)
-        ]
-        done = executor.values(handles)
+    done = executor.values(_submitted(result, products, executor, dict(verification or {})))
     drafts = []
     for product, (value, files, skipped) in zip(products, done, strict=True):
         for relative, data in files.items():
@@ -73,6 +77,67 @@ def write_products(
     elif study.report is not None:
         study.report(result, out)
     result.timings["figures_and_report_s"] = time.perf_counter() - started
+
+
+def _submitted(
+    result: StudyResult, products: list[Product], executor: Executor, verification: dict
+) -> list[Handle]:
+    """A task per product (the verification figures' from ``verification`` where there)."""
+    handles, shared = [], None
+    for i, product in enumerate(products):
+        if product.kind == VERIFICATION:
+            if product.name not in verification:
+                verification.update(submit_verification(result, executor, [product.name]))
+            handles.append(verification[product.name])
+            continue
+        if shared is None:
+            shared = executor.share(result, key=f"{result.study.name}-result")
+        key = f"{result.study.name}-{i}-{product.kind}"
+        handles.append(executor.submit(draw_product, shared, product, key=key))
+    return handles
+
+
+def submit_verification(
+    result: StudyResult, executor: Executor, names: list[str] | None = None
+) -> dict[str, Handle]:
+    """``{step: task}`` of the verification figures of ``names`` (default: every step that
+    has one), submitted now below every other task in priority: started before the analyses,
+    they take a worker only when no other task is waiting for it. Each task takes only its
+    step's trajectory and re-propagation."""
+    study = result.study
+    handles = {}
+    for outcome in result.outcomes:
+        if names is not None and outcome.name not in names:
+            continue
+        title = _verification_title(study, outcome)
+        if outcome.name not in result.verifications or title is None:
+            continue
+        check = result.verifications[outcome.name]
+        relative = f"figures/verification/{folder_name(outcome.index, outcome.name)}.png"
+        handles[outcome.name] = executor.submit(
+            draw_verification_files,
+            outcome.trajectory,
+            check.propagated,
+            relative,
+            title,
+            key=f"{study.name}-verification-{outcome.index}",
+            priority=LOW_PRIORITY,
+        )
+    return handles
+
+
+#: The priority of the verification figures' tasks (the others' is 0; higher runs first).
+LOW_PRIORITY = -10
+
+
+def draw_verification_files(trajectory, propagated, relative: str, title: str) -> tuple:
+    """Where the task runs: one verification figure, as :func:`draw_product` returns it."""
+
+    def draw(folder: Path):
+        draw_verification(trajectory, propagated, folder / relative, title)
+        return None, None
+
+    return _drawn(draw)
 
 
 def load_matplotlib() -> None:
@@ -103,15 +168,21 @@ def product_list(result: StudyResult, out: Path, *, figures: bool) -> list[Produ
 def draw_product(result: StudyResult, product: Product) -> tuple[object, dict, str | None]:
     """Where the task runs: ``(value, {path relative to OUT: bytes} of the files written,
     why it was skipped or None)`` of ``product``, drawn into a scratch folder."""
+    value, files, skipped = _drawn(partial(_draw, result, product))
+    return (None if product.kind != DRAFT else value), files, skipped
+
+
+def _drawn(draw: Callable[[Path], tuple[object, str | None]]) -> tuple[object, dict, str | None]:
+    """``draw(folder)`` into a scratch folder: ``(its value, {path: bytes}, skipped)``."""
     with tempfile.TemporaryDirectory(prefix="hgv-products-") as scratch:
         folder = Path(scratch)
-        value, skipped = _draw(result, product, folder)
+        value, skipped = draw(folder)
         files = {
             path.relative_to(folder).as_posix(): path.read_bytes()
             for path in sorted(folder.rglob("*"))
             if path.is_file()
         }
-    return (None if product.kind != DRAFT else value), files, skipped
+    return value, files, skipped
 
 
 def _draw(result: StudyResult, product: Product, out: Path) -> tuple[object, str | None]:
@@ -120,12 +191,6 @@ def _draw(result: StudyResult, product: Product, out: Path) -> tuple[object, str
         return study.figures(result, out / "figures"), None
     if product.kind == DRAFT:
         return study.report.draft(result, out), None
-    if product.kind == VERIFICATION:
-        outcome = result.outcome(product.name)
-        check = result.verifications[product.name]
-        path = out / "figures" / "verification" / f"{folder_name(outcome.index, outcome.name)}.png"
-        title = _verification_title(study, outcome)
-        return draw_verification(outcome.trajectory, check.propagated, path, title), None
     (out / "figures").mkdir(parents=True, exist_ok=True)
     name, draw = study.figure_plan(result, out / "figures")[product.position]
     if name != product.name:

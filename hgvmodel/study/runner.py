@@ -50,7 +50,7 @@ from hgvmodel.study.outputs import (
     write_table,
 )
 from hgvmodel.study.plan import segments
-from hgvmodel.study.products import write_products
+from hgvmodel.study.products import submit_verification, write_products
 from hgvmodel.study.tasks import SegmentTask, environment_key, finish_steps, run_segment
 from hgvmodel.validation import (
     require_bool,
@@ -151,6 +151,9 @@ def _run(
             summary = merged_summary(out / "summary.csv", summary, positions, stored)
         checksums["summary.csv"] = write_table(out / "summary.csv", summary)
         write_manifest(out, manifest(result, steps, figures, max_solve_seconds), checksums)
+    verification = {}
+    if out is not None and figures:  # drawn while the analyses run, on an idle worker
+        verification = submit_verification(result, executor)
     if steps is None and study.analyses:  # analyses need the whole study
         analysed = time.perf_counter()
         step_keys = [keys.get(step.name, "") for step in selected]
@@ -159,7 +162,7 @@ def _run(
         if out is not None:
             checksums.update(_table_checksums(out, result.tables))
     if out is not None:
-        write_products(result, out, figures=figures, executor=executor)
+        write_products(result, out, figures=figures, executor=executor, verification=verification)
     result.timings["total_s"] = time.perf_counter() - started
     if out is not None:
         write_manifest(out, manifest(result, steps, figures, max_solve_seconds), checksums)
