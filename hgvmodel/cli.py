@@ -231,6 +231,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def parser() -> argparse.ArgumentParser:
+    """The ``hgv`` argument parser: one subcommand per command, each calling its handler
+    (``arguments.run``); a bad flag exits with code 2 and a one-line message."""
     main = _Parser(
         prog="hgv", description="Hypersonic glide trajectory optimization with continuation."
     )
@@ -271,7 +273,9 @@ def parser() -> argparse.ArgumentParser:
         "sweep", help="run a sweep file (TOML) as Dask tasks: one row per point in OUT/sweep.*"
     )
     sweep.add_argument(
-        "spec", metavar="SPEC.toml", help="sweep file (TOML; format in README, 'Sweeps on Dask')"
+        "spec",
+        metavar="SPEC.toml",
+        help="sweep file (TOML; its format: docs/reference/sweep-file.md)",
     )
     sweep.add_argument("--out", required=True, help="output folder")
     _cluster_arguments(sweep)
@@ -303,15 +307,21 @@ def _cluster_arguments(command) -> None:
 def command() -> int:
     """The ``hgv`` console script and ``python -m hgvmodel``: :func:`main` on ``sys.argv``,
     then the process ends without Python's final garbage collection walking what is left
-    (``gc.freeze``): a solved Pyomo model is some 10^5-10^6 objects, and that walk took
-    0.3-0.4 s of a 2 s ``hgv study shuttle``. Exit handlers still run and memory is still
-    released; the collector has nothing to find that the end of the process does not free."""
+    (``gc.freeze``): a solved Pyomo model is some 10^5-10^6 objects, and walking them is a
+    sizable share of a short command such as ``hgv study shuttle``. Exit handlers still run
+    and memory is still released; the collector has nothing to find that the end of the
+    process does not free."""
     code = main()
     gc.freeze()
     return code
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the ``hgv`` command ``argv`` (default: ``sys.argv[1:]``) and return its exit code:
+    0 on success; 1 for a step or point that did not converge or is not verified, a plugin
+    fault, a failed write or a broken solver stack (``hgv doctor``); 2 for bad input; 3 for
+    an unusable solver stack; 130 or 143 when SIGINT or SIGTERM stopped it. A bad flag (or
+    ``--help``) raises argparse's :class:`SystemExit` with code 2 (0) instead."""
     argv = sys.argv[1:] if argv is None else list(argv)
     arguments = parser().parse_args(argv)
     from hgvmodel.errors import (

@@ -1,30 +1,37 @@
 """Every exception and warning hgvmodel raises, in one place.
 
-==============================  ======================================================
-class                           meaning (and what the CLI does with it)
-==============================  ======================================================
-:class:`InputError`             bad user input: a field out of range, an unknown name
-                                (exit 2)
-:class:`PluginError`            a loaded plugin misbehaved while in use (exit 1)
-:class:`SolverStackError`       IPOPT / PyNumero is not usable; the message has the fix
-                                (exit 3)
-:class:`PluginWarning`          a plugin failed to load; the registry goes on without it
-:class:`StorageError`           an output file could not be written (disk full, I/O
-                                error); an :class:`OSError` (exit 1)
-:class:`Interrupted`            SIGINT or SIGTERM stopped the run (a
-                                :class:`KeyboardInterrupt`; exit 130 or 143)
-:class:`StoredStepWarning`      a stored step is unreadable and is recomputed
-:class:`UnresumableStepWarning` a step's configuration cannot be fingerprinted: it is
-                                solved on every run and not stored
-:class:`UnverifiedSolution-     a converged solution whose re-propagation error exceeds
-Warning`                        the tolerance (``verified=False``; the CLI exits 1)
-:class:`FingerprintError`       a value has no stable content fingerprint (callers turn
-                                it into an :class:`UnresumableStepWarning`)
-:class:`StoredTableWarning`     a stored table (an analysis table, a sweep point's row)
-                                fails its checksum and is recomputed
-:class:`AerodynamicsDomain-     a solution leaves the data of an aerodynamics model (a
-Warning`                        table): its coefficients there are extrapolated
-==============================  ======================================================
+===================================  ==================================================
+class                                meaning (and what the CLI does with it)
+===================================  ==================================================
+:class:`InputError`                  bad user input: a field out of range, an unknown
+                                     name (exit 2)
+:class:`PluginError`                 a loaded plugin misbehaved while in use (exit 1)
+:class:`SolverStackError`            IPOPT / PyNumero is not usable; the message has
+                                     the fix (exit 3)
+:class:`PluginWarning`               a plugin failed to load; the registry goes on
+                                     without it
+:class:`StorageError`                an output file could not be written (disk full,
+                                     I/O error); an :class:`OSError` (exit 1)
+:class:`Interrupted`                 SIGINT or SIGTERM stopped the run (a
+                                     :class:`KeyboardInterrupt`; exit 130 or 143)
+:class:`StoredStepWarning`           a stored step is unreadable and is recomputed
+:class:`UnresumableStepWarning`      a step's configuration cannot be fingerprinted:
+                                     it is solved on every run and not stored
+:class:`UnverifiedSolutionWarning`   a converged solution whose re-propagation error
+                                     exceeds the tolerance (``verified=False``; the
+                                     CLI exits 1)
+:class:`FingerprintError`            a value has no stable content fingerprint
+                                     (callers turn it into an
+                                     :class:`UnresumableStepWarning`)
+:class:`StoredTableWarning`          a stored table (an analysis table, a sweep
+                                     point's row) fails its checksum and is recomputed
+:class:`KeyMismatchError`            a Dask worker computes other store keys than the
+                                     client (another hgvmodel version or plugin code);
+                                     an :class:`InputError`, it fails the worker's task
+:class:`AerodynamicsDomainWarning`   a solution leaves the data of an aerodynamics
+                                     model (a table): its coefficients there are
+                                     extrapolated
+===================================  ==================================================
 
 A solver that does not converge is *not* an exception: it is a status
 (:class:`hgvmodel.solver.SolveStatus`) on the result.

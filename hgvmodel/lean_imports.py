@@ -3,31 +3,31 @@
 :func:`skip_pyomo_scipy_extras` -- when SciPy is imported (by hgvmodel's propagation, or by
 PyNumero), Pyomo's import hook for ``scipy`` also imports ``scipy.stats``, ``scipy.spatial``
 and ``scipy.integrate`` (``pyomo.common.dependencies._finalize_scipy``); ``scipy.stats`` alone
-costs ~0.3 s of every process here. This replaces that hook's callback by one that imports
+is a large share of every process's start-up. This replaces that hook's callback by one that imports
 only ``scipy.sparse`` (what PyNumero needs); the other modules still load on first use (SciPy
 loads its submodules lazily). It touches Pyomo internals, so any surprise leaves Pyomo's
 behaviour as it is. The same hook first imports SciPy's array-API namespace for NumPy
 (``scipy._lib.array_api_compat.numpy``, imported by every SciPy subpackage), which copies every
 public name of ``numpy`` -- and so imports the submodules NumPy loads lazily on first access:
-``numpy.f2py``, ``numpy.testing``, ``numpy.ma``, ``numpy.polynomial``, ``numpy.char``, ... (~0.09
-s of ``import scipy.sparse``'s 0.16 s here). During that one import NumPy lists only the
+``numpy.f2py``, ``numpy.testing``, ``numpy.ma``, ``numpy.polynomial``, ``numpy.char``, ...
+(more than half of ``import scipy.sparse``'s time). During that one import NumPy lists only the
 submodules already imported; SciPy uses the namespace's submodules only for CuPy and PyTorch
 (``xp.testing``), and NumPy's own lazy loading is untouched.
 
 :func:`pyomo_core` -- hgvmodel models with ``pyomo.core`` and needs two of Pyomo's plugins
 (Pyomo.DAE's collocation transformation, the NL writer PyNumero writes with);
 ``import pyomo.environ`` imports the plugins of every Pyomo package (solvers, GDP, MindtPy,
-APPSI, ...), ~0.2 s of CPU per process here.
+APPSI, ...), CPU time every process would spend on code it never runs.
 
 :func:`skip_windows_runtime_probe` -- the first ``pyomo.common.env.CtypesEnviron`` of a
 process (PyNumero creates one for every NLP it loads) looks for eleven Windows C runtime DLLs
 (``kernel32``, ``msvcrt``, ...) with :func:`ctypes.util.find_library`, which on Linux runs
-``ldconfig``, ``gcc`` and ``ld`` for each: 0.1-0.2 s of wall time per process, to learn that
-none exists. Elsewhere than on Windows they are marked unavailable beforehand.
+``ldconfig``, ``gcc`` and ``ld`` for each, subprocesses that every process would wait for
+only to learn that none exists. Elsewhere than on Windows they are marked unavailable beforehand.
 
 :func:`cyipopt_core` -- ``import cyipopt`` runs ``from .scipy_interface import *``, which
 imports ``scipy.optimize`` and with it ``scipy.linalg``, ``scipy.fft``, ``scipy.special`` and
-``scipy.spatial`` (~0.3-0.6 s here, more than the shuttle's IPOPT solve); hgvmodel drives
+``scipy.spatial`` (longer than the shuttle's IPOPT solve takes); hgvmodel drives
 IPOPT through ``cyipopt.Problem`` only. The package is imported with a placeholder standing in
 for its SciPy interface, and the interface's names (``cyipopt.minimize_ipopt``, ...) load the
 real module on first use, so a user's code in the same process sees the whole package.

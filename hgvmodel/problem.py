@@ -159,6 +159,15 @@ class Mesh:
     element_boundaries : tuple of float, optional
         Increasing boundaries in [0, 1] starting at 0 and ending at 1 (``elements + 1``
         values); uniform if omitted.
+
+    Examples
+    --------
+    >>> Mesh(elements=25).collocation_points
+    3
+    >>> Mesh(elements=0)
+    Traceback (most recent call last):
+        ...
+    hgvmodel.errors.InputError: mesh.elements = 0 is outside the allowed range [1, 5000]
     """
 
     elements: int = 50

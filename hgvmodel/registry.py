@@ -263,4 +263,5 @@ constraints = PluginGroup(
 )
 objectives = PluginGroup("hgvmodel.objectives", "objective", "hgvmodel.plugin_api:Objective")
 studies = PluginGroup("hgvmodel.studies", "study")
+#: Every plugin group, in the order ``hgv plugins`` lists them.
 GROUPS = (atmospheres, aerodynamics, heating, constraints, objectives, studies)

@@ -380,17 +380,17 @@ class US1976(Atmosphere):
 
     **Temperature**: the standard's temperature is piecewise linear in geopotential altitude,
     with kinks at the layer boundaries. A natural (C^2) spline through it rounds each kink
-    over the knots beside it (+-1.5 km) and rings, decaying, into the layers next to it; we
-    chose it over the monotone (PCHIP) interpolant, which is only C^1 and rounds the kinks
-    more on these knots (max 0.48 K at 10.9 km). Measured against :func:`standard_profile`
-    every 1 m from 0 to 120 km: max |T error| 0.29 K (at 11.2 km, beside the 11 km' kink
+    over the knots beside it (+-1.5 km) and rings, decaying, into the layers next to it; it
+    is preferred to the monotone (PCHIP) interpolant, which is only C^1 and rounds the kinks
+    more on these knots (max 0.48 K at 10.9 km). Against :func:`standard_profile`, every 1 m
+    from 0 to 120 km: max |T error| 0.29 K (at 11.2 km, beside the 11 km' kink
     from -6.5 K/km to isothermal; <= 0.13 K above 20 km). The density has kinks of its
     gradient there too: max |rho error| / rho = 1.4e-3 (at 11.2 km; <= 5e-4 above 20 km).
 
     **Outside [0, upper_altitude_m]** each spline continues along a straight line with its
     end slope (a straight piece is added beyond either end; the natural spline's end
     curvature is zero, so this stays C^2): ``ln rho`` as an exponential atmosphere with the
-    scale height at the end, the temperatures linearly. Measured: at -1 km the density is
+    scale height at the end, the temperatures linearly. At -1 km the density is
     0.17 % above the standard's tropospheric formula (valid to -5 km); above 120 km the
     scale height stays at its 120 km value (8.25 km) and the temperature keeps rising at
     12 K/km instead of levelling off towards 1000 K: at 130 km the density is 20 % below

@@ -17,15 +17,15 @@ final altitude 25 km, everything else free (final speed within the table); maxim
 longitudinal (down-)range ``theta_f - theta_0`` (plugin ``longitudinal_range``; with bank 0
 the glide stays on the equator and this is the great-circle downrange). Controls: angle of
 attack in the table's range, bank within +-80 deg. Mesh: 100 elements x 3 Radau points
-(measured on the unconstrained step, re-propagation error: 50 elements 8.4e-3, 100 5.4e-4).
+(the unconstrained step re-propagates to 8.4e-3 on 50 elements, to 5.4e-4 on 100).
 
 Steps (each seeded by the one before):
 
 0. ``guess``: a zero-bank propagation of a stand-in with the CAV-H's mass and area and
-   constant ``CL``, ``CD`` = the table's at 10 deg and Mach 15, down to 25 km. The first solve
-   started from the straight-line default guess did not converge (measured, 50 x 3:
-   downrange objective, stopped after 1300 iterations with primal infeasibility 10;
-   Euclidean range, "acceptable" after 367); from this propagated glide it converges in 45.
+   constant ``CL``, ``CD`` = the table's at 10 deg and Mach 15, down to 25 km. From the
+   straight-line default guess the first solve does not converge (50 x 3: the downrange
+   objective stops after 1300 iterations with primal infeasibility 10, the Euclidean range
+   at "acceptable" after 367); from this propagated glide it converges in 45.
 1. ``unconstrained``: the maximum-range glide.
 2. ``heat-rate limited``: Chapman stagnation heat rate (plugin ``chapman``, Rn = 0.1 m) at most
    :data:`HEAT_FRACTION` of step 1's peak.
@@ -41,8 +41,8 @@ active (peak within :data:`ACTIVE_TOLERANCE` of the limit) in each step.
 Solver: IPOPT ``acceptable_iter`` is raised to 500 (default 15). The table's bicubic is C^1,
 not C^2: where a node crosses a Mach breakpoint between iterations the Hessian jumps, and near
 the optimum IPOPT's steps alternate with slowly falling infeasibility; with the default it stops
-at "acceptable" (measured on the unconstrained step, 50 x 3: 62 iterations, dual
-infeasibility 4e-8); with 500 it reaches "optimal" at the default tolerance 1e-8 ten iterations
+at "acceptable" (the unconstrained step, 50 x 3: after 62 iterations, dual infeasibility
+4e-8); with 500 it reaches "optimal" at the default tolerance 1e-8 ten iterations
 later.
 
 Run as ``hgv study cav_h --out OUT`` or ``python studies/cav_h.py --out OUT``.

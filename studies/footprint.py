@@ -10,14 +10,14 @@ entry's great circle and the figure mirrors the left half (``xi`` > 0: to the le
 
 Set-up: the thesis' CAV (1000 kg, 4.4 m², CL = 2, CD = 1), thesis Earth (exponential
 atmosphere, inverse-square gravity), bank within +-60 deg, final altitude 10 km (Table 4).
-Choices of this study, measured:
+Choices of this study, and why:
 
 - **Entry**: the thesis' Step-0 state (80 km, 6.5 km/s, level, due east), altitude ceiling
   100 km (Step 1's). With Step 2's set-up instead (entry at Step 2's optimal 66 km, 5.16 km/s,
-  ceiling 66 km) the entry point is the heat-rate peak of *every* trajectory (measured: 772.0
-  kW/m² Chapman at every ``xi``), so a heat-rate limit is either inactive or infeasible; and
+  ceiling 66 km) the entry point is the heat-rate peak of *every* trajectory (772.0 kW/m²
+  Chapman at every ``xi``), so a heat-rate limit is either inactive or infeasible; and
   the chains stall in local optima where the trajectory rides the 66 km ceiling (a chain from
-  the Step-2 solution reached 1307 km crossrange at ``xi`` = 90 deg, one from a 45-deg banked
+  the Step-2 solution reaches 1307 km crossrange at ``xi`` = 90 deg, one from a 45-deg banked
   glide 1510 km).
 - **Heading bounds** -360..360 deg instead of Table 4's 0..360: the turns toward the back
   cross heading 0 (east), where Table 4's bound would clip them.
@@ -37,7 +37,7 @@ continuation parameter of the objective), each chain one Dask task.
 
 Checks (``footprint_check`` table): every point must be the best of *all* solved end points
 in its own direction (the support function's defining property): a point another one beats
-is a local optimum. Measured with 37 directions: no point is beaten (largest gap 0).
+is a local optimum. With 37 directions no point is beaten (largest gap 0).
 
 Run as ``hgv study footprint --out OUT``.
 

@@ -3,8 +3,8 @@ no-fly zones, at the highest final speed, reached by continuation.
 
 Objective: **maximize the final speed** (plugin ``final_speed``): a glide vehicle arriving
 over its target faster keeps energy for the terminal manoeuvre, and unlike the minimum time
-it does not drive the trajectory into the dense air at once (both are offered; the speed was
-chosen).
+it does not drive the trajectory into the dense air at once (both objectives are offered;
+this study uses the speed).
 
 Vehicle and planet as in :mod:`hgvmodel_studies.cav_h` (907 kg, 0.4839 m^2, the (Mach,
 angle-of-attack) table of Phillips 2003; the thesis' Earth; speed and angle of attack bounded
@@ -21,8 +21,8 @@ Steps, each seeded by the one before:
 0. ``guess``: a propagation at constant 20 deg bank and 15 deg angle of attack down to 25 km.
    A zero-bank seed does not work: the first fixed-target problem seeded by a zero-bank glide
    (or by the maximum-range solution) is degenerate -- a bank of 0 has no first-order effect
-   on the ground track, so the latitude rows are linearly dependent at the seed (measured:
-   IPOPT's multipliers grew to 1e25 and it stopped "infeasible").
+   on the ground track, so the latitude rows are linearly dependent at the seed (IPOPT's
+   multipliers grow to 1e25 and it stops "infeasible").
 1. ``direct``: one phase of :data:`DIRECT_ELEMENTS` elements straight to the target, no zone,
    no waypoint: the unconstrained optimum.
 2. ``waypoints within R km`` for R in :data:`WAYPOINT_RADII_KM`: three phases, the ground track
@@ -38,7 +38,7 @@ Steps, each seeded by the one before:
 
 ``hgv study mission --out OUT`` writes the study's usual outputs (``summary.csv`` with every
 phase's zone columns, trajectories, re-propagation checks, ``manifest.json``) and
-``mission_steps.csv`` (per step: final speed, time, the miss distance at each waypoint, each
+``tables/mission_steps.csv`` (per step: final speed, time, the miss distance at each waypoint, each
 zone's margin at the nodes and its deepest incursion between the nodes on the re-propagated
 trajectory, the re-propagation error), ``ground_track.png`` (every step's track with the zones
 and waypoints), altitude, speed and bank profiles, and ``report.md``.
@@ -77,16 +77,16 @@ ZONES_DEG = (("z1", -0.3, 21.0, 150.0), ("z2", -1.0, 33.0, 120.0))
 PHASE_NAMES = ("leg_1", "leg_2", "leg_3")
 
 DIRECT_ELEMENTS = 60
-#: Elements per phase (3 Radau points each). Measured, re-propagation error of step 7 (both
-#: zones at full size): 20 -> 1.24e-2 (above the 1e-2 verification tolerance), 25 -> 1.9e-3.
+#: Elements per phase (3 Radau points each): step 7 (both zones at full size) re-propagates
+#: to 1.9e-3 on 25, within the 1e-2 verification tolerance, and to 1.24e-2 on 20, above it.
 ELEMENTS = 25
 FINE_ELEMENTS = 50
 WAYPOINT_RADII_KM = (300.0, 150.0, 50.0, 10.0)
 ZONE_SCALES = (0.5, 1.0)
 #: The CAV-H study's IPOPT settings, with at most 500 iterations: every step that converges
-#: takes fewer (measured: 14-250), and a step that does not (growing the zones from 50 to 100 %
-#: of their radii at once: 3000 iterations, 90 s) is then retried through an intermediate
-#: problem after 500 instead of 3000.
+#: takes fewer (14-250), and a step that does not (growing the zones from 50 to 100 % of their
+#: radii at once runs to 3000 iterations) is then retried through an intermediate problem
+#: after 500 instead of 3000.
 SOLVER = replace(cav_h.SOLVER, max_iterations=500)
 #: Bank and angle of attack of the propagated guess [deg].
 GUESS_BANK_DEG, GUESS_ALPHA_DEG = 20.0, 15.0

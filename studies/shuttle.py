@@ -1,4 +1,4 @@
-"""Betts' Space Shuttle reentry, maximum crossrange (SPEC §6): an external benchmark.
+"""Betts' Space Shuttle reentry, maximum crossrange: an external benchmark.
 
 The problem (Betts 2010, Example 6.1) is given in English units; it is converted to SI here, at
 the boundary, and solved with the thesis' equations of motion (thesis Eq. 27a-f). Two cases:
@@ -41,16 +41,15 @@ First guess
 -----------
 The first solve starts from :func:`hgvmodel.transcription.default_guess`: states linear
 between the fixed boundary values (free ones at mid-bounds), bank 0, and angle of attack at
-the maximum lift-to-drag ratio, 17.4 deg (Betts' usual guess angle). Measured with it
-(unconstrained): 25 and 50 elements converge to Betts' optimum in 55 and 59 IPOPT
-iterations (65 and 112 before the derivative variables were eliminated; the alternatives
-below were measured then). Alternatives tried at 50 elements: Betts' bank guess (beta -75 deg
--> 0, i.e. sigma 75 deg -> 0) with dymos' linear states converges to the same optimum (176
-iterations); the same bank guess with the mid-bound states ends at a worse local optimum
-(33.90 deg, re-propagation error 8e-2); an angle of attack of 0 (negative lift,
-``CL(0) = -0.207``) takes 302 iterations to the same optimum -- and ended at a 34.09 deg local
-optimum before the guess was interpolated at the exact collocation times: the poorer starts
-are fragile. A zero-bank, max-L/D start is the robust one.
+the maximum lift-to-drag ratio, 17.4 deg (Betts' usual guess angle). From it
+(unconstrained) 25 and 50 elements converge to Betts' optimum in 55 and 59 IPOPT
+iterations. The other starts, at 50 elements, are slower or fragile: Betts' bank guess
+(beta from -75 deg to 0, i.e. sigma from 75 deg to 0) with dymos' linear states converges to
+the same optimum in several times the iterations; the same bank guess with the mid-bound
+states ends at a worse local optimum (33.90 deg, re-propagation error 8e-2); an angle of
+attack of 0 (negative lift, ``CL(0) = -0.207``) reaches the same optimum in several times the
+iterations too, and a 34.09 deg local optimum unless the guess is interpolated at the exact
+collocation times. A zero-bank, max-L/D start is the robust one.
 
 Fine meshes: from the straight line, 100 and 200 elements converge (183 and 354 iterations)
 to spurious discrete optima, 34.074 and 34.107 deg, whose controls oscillate in the last

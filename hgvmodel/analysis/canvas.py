@@ -4,12 +4,6 @@ engine, nothing measured twice) and PNGs written by one draw and PIL (:func:`sav
 matplotlib is imported inside the functions (importing this module stays fast); figures are
 never made through ``pyplot``, so no global backend is switched and no figure outlives its
 call (each is garbage once written).
-
-Measured (CPU, in-process, one figure at a time, the thesis study's figures; medians of 4
-rounds interleaved with the version before): a one-axes figure 0.09-0.15 s against
-0.12-0.18 s (``savefig``'s PNG, auto-placed titles, ``Figure.clear`` after each), a 2 x 3
-verification figure 0.32-0.45 s against 0.77-0.93 s (constrained layout too); the 31 figures
-and the report 5.7 s against 9.3 s.
 """
 
 from __future__ import annotations
@@ -39,9 +33,9 @@ def figure_axes(path: Path, title: str, xlabel: str, ylabel: str) -> Iterator[Ax
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    # fixed margins for the one-axes figures: matplotlib's constrained layout measured every
-    # text for ~35 % of a figure's drawing time (523 vs 339 ms). No Figure.clear() after
-    # saving: it rebuilt every axes' ticks only to drop them (~10 % of a figure's time)
+    # fixed margins for the one-axes figures: matplotlib's constrained layout measures every
+    # text on every draw. No Figure.clear() after saving: it rebuilds every axes' ticks only
+    # to drop them
     figure = Figure(figsize=FIGSIZE_IN, dpi=DPI)
     figure.subplots_adjust(**AXES_MARGINS)
     FigureCanvasAgg(figure)
@@ -60,8 +54,7 @@ def grid_margins(figure, rows: int, columns: int, *, left, right, bottom, top, w
     edges (``left``, ``right``, ``bottom``, ``top``) and between the axes (``wgap``,
     ``hgap``), for ``figure.subplots`` called after. Instead of matplotlib's constrained
     layout, which measures every text of the figure on each draw, and ``savefig`` draws a
-    figure with it twice (a verification figure: 0.34 s of CPU instead of 0.82 s, with the
-    PNG and title changes of this module)."""
+    figure with it twice."""
     width, height = figure.get_size_inches()
     axes_width = (width - left - right - (columns - 1) * wgap) / columns
     axes_height = (height - bottom - top - (rows - 1) * hgap) / rows
@@ -81,11 +74,10 @@ def save_figure(figure, path: Path) -> Path:
     """Write ``figure`` (built on the Agg canvas) as PNG atomically (temporary file next to
     ``path``, then rename).
 
-    One draw, then PIL: an opaque figure is written as RGB (alpha dropped) at zlib level 1.
-    Measured on the thesis figures: 12 ms per 840 x 540 figure and 27 ms per 1320 x 780
-    verification figure, against 25 and 76 ms for matplotlib's ``savefig`` default (RGBA,
-    level 6), in files 2 % and 5 % smaller; ``savefig`` also draws a figure with a layout
-    engine twice (once to lay it out).
+    One draw, then PIL: an opaque figure is written as RGB (alpha dropped) at zlib level 1,
+    which encodes faster than matplotlib's ``savefig`` default (RGBA, level 6) and gives
+    slightly smaller files; ``savefig`` also draws a figure with a layout engine twice (once
+    to lay it out).
     """
     import io
 

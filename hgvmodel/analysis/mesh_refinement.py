@@ -25,8 +25,8 @@ IPOPT with its default dual initialization.
 Splitting rule
 --------------
 For a smooth solution and a fixed control, the local error of K-point Radau collocation at
-the end of an element of width h falls like h^(2K) (measured: 3-point Radau, a zero-freedom
-HARV glide, the error ratio per halving of h rises 30 -> 34 -> 44 -> 58 -> 62, toward
+the end of an element of width h falls like h^(2K) (3-point Radau on a zero-freedom HARV
+glide: the error ratio per halving of h rises through 30, 34, 44, 58 and 62, toward
 2^6 = 64). With the control re-optimized on every mesh, near state-constraint junctions and
 control switches, the observed order is lower (thesis Step 3: ratios 17-42 per halving). The
 rule therefore assumes only order K + 1 (the collocation's stage order plus one, the rate of

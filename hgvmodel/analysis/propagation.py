@@ -42,6 +42,19 @@ def propagate(
     altitude falls to ``stop_altitude_m``.
 
     Returns a :class:`Trajectory` sampled at ``samples`` equally spaced times.
+
+    Examples
+    --------
+    The HARV glider released level at 66 km and 7 km/s with its wings level falls to 10 km
+    in about five minutes (its lift coefficient is 0.01):
+
+    >>> from hgvmodel import EARTH_THESIS, HARV, constant_controls, propagate
+    >>> start = dict(altitude=66e3, longitude=0.0, latitude=0.0, speed=7000.0,
+    ...              flight_path_angle=0.0, heading=0.0)
+    >>> path = propagate(HARV, EARTH_THESIS, start, constant_controls(), final_time_s=5000.0,
+    ...                  stop_altitude_m=10e3)
+    >>> round(path.final_time), round(path.final_state()["altitude"])
+    (300, 10000)
     """
     from scipy.integrate import solve_ivp  # SciPy's integrators load on first use
 

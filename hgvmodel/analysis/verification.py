@@ -14,12 +14,13 @@ Errors are normalized per state by ``max |x| + unit`` over the trajectory, with 
 meaningful for states passing through zero.
 
 A solution is *verified* when its largest normalized state error is within
-:data:`VERIFY_TOLERANCE` (1e-2). Measured on the shipped studies (50 x 3 unless noted): the
-thesis' steps at most 3.4e-3 (step 2, CAV; the HARV steps 1e-6 to 4e-6), the shuttle 2.9e-4,
-CAV-H 6.6e-4 (100 x 3), Apollo 3.0e-4 (25 x 3), the mission 2.8e-3 to 6.3e-3 -- except its
-step 7 (both no-fly zones at full size on 20 x 3 per phase), 1.24e-2, which is flagged; its
-40 x 3 re-solve gives 2.8e-3. A HARV minimum-heat-load solve that IPOPT calls optimal re-
-propagates to 1.7e-2 (50 x 3, cold start) and 0.1 (20 x 3): flagged.
+:data:`VERIFY_TOLERANCE` (1e-2). That tolerance lies above the errors of the shipped studies'
+solutions (50 x 3 unless noted): the thesis' steps at most 3.4e-3 (step 2, CAV; the HARV
+steps 1e-6 to 4e-6), the shuttle 2.9e-4, CAV-H 6.6e-4 (100 x 3), Apollo 3.0e-4 (25 x 3), the
+mission 2.8e-3 to 6.3e-3 -- and below the coarse ones it should flag: the mission's step 7
+(both no-fly zones at full size on 20 x 3 per phase) re-propagates to 1.24e-2 (2.8e-3 on
+40 x 3), and a HARV minimum-heat-load solve that IPOPT calls optimal to 1.7e-2 (50 x 3, cold
+start) and 0.1 (20 x 3).
 """
 
 from __future__ import annotations
@@ -131,9 +132,9 @@ def interpolating_polynomial(nodes, values) -> np.ndarray:
 
     Plain floating-point arithmetic, no LAPACK: ``np.polyfit`` solves by an SVD whose BLAS
     norms (OpenBLAS' x87 ``nrm2`` kernel) round by the process's x87 precision, which AMPL's
-    library sets to 53 bits when it reads an NL file -- the same check then differed in its
-    10th digit between a process that had solved a step and one that had not (a resumed run,
-    a worker forked before the solve)."""
+    library sets to 53 bits when it reads an NL file -- with it the same check would differ in
+    its 10th digit between a process that has solved a step and one that has not (a resumed
+    run, a worker forked before the solve)."""
     nodes = np.asarray(nodes, dtype=float)
     differences = np.array(values, dtype=float)
     for order in range(1, len(nodes)):
@@ -295,8 +296,8 @@ class _Repropagation:
         """Per element, the largest normalized miss at its end when integrating from the
         collocation state at its start: every element at once, as one system in normalized
         time ``s`` in [0, 1] (``t = start + s (end - start)``; the elements are independent,
-        so one vectorized DOP853 run replaces one run per element: measured 50 elements,
-        ~0.25 s -> ~0.02 s, the same errors to ~1e-12)."""
+        so one vectorized DOP853 run replaces one run per element, with the same errors to
+        ~1e-12)."""
         from scipy.integrate import solve_ivp
 
         widths = np.diff(edges)

@@ -94,5 +94,6 @@ def _warn(result: SolveResult, what: str) -> None:
     )
 
 
-#: ``hgvmodel.solve``: the solve that verifies
+#: ``hgvmodel.solve``: :func:`solve_and_verify` under the name the examples use (IPOPT, then
+#: the re-propagation of a converged result; ``verify=False`` is the bare IPOPT call).
 solve = solve_and_verify

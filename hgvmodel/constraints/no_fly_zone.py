@@ -55,8 +55,8 @@ class NoFlyZone(PathConstraint):
     points_between_nodes : int
         Points inside every element where the zone is also enforced, on the collocation
         polynomials (default 2; 0..20): a ground track between two nodes can otherwise cut
-        through the circle (measured, Betts' shuttle on 25 elements, a 100 km zone: 28 km deep
-        between nodes that both touch the circle).
+        through the circle (Betts' shuttle on 25 elements, a 100 km zone: 28 km deep between
+        nodes that both touch the circle).
 
     References
     ----------

@@ -294,8 +294,8 @@ class ContinuationManager:
         model, origin = self.models.model_for(
             problem, seed, fresh=fresh, take_seed_model=take_seed_model
         )
-        # a seed of the same problem apart from its path constraints warm-starts too:
-        # measured on the shuttle's heat-limited step, 43 -> 14 IPOPT iterations
+        # a seed of the same problem apart from its path constraints warm-starts too (the
+        # shuttle's heat-limited step: 14 IPOPT iterations with its multipliers, 43 without)
         transferable = (
             seed is not None
             and seed.problem is not None

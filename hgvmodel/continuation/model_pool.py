@@ -15,8 +15,8 @@ For a step seeded by a solved step, :meth:`ModelPool.model_for`
   step's ancestors (its seed, the seed's seed, ...) from the seed's trajectory, as building
   would, cheaper (only ancestors: a step's result must not depend on which other branches
   ran before it, so that a study's chains give the same numbers run in any order or in
-  parallel, :mod:`hgvmodel.study.plan`; measured on the thesis' printed-limit Step 4, a
-  donor from another branch gave the same range but a longitudinal range 1e-4 apart);
+  parallel, :mod:`hgvmodel.study.plan`; on the thesis' printed-limit Step 4 a donor from
+  another branch gives the same range but a longitudinal range 1e-4 apart);
 - otherwise (or when asked for a fresh model) *builds* one, initialized from the seed's
   trajectory.
 

@@ -10,8 +10,9 @@ worker too): a Ctrl-C reaches the whole process group, and the client decides wh
 
 A local cluster's workers are forked from one process that imported the modelling and solver
 stack once (multiprocessing's *forkserver*, its preload list extended with the modules the
-run names), instead of each worker importing it again on a 2-core machine; ``distributed``
-is told so through its documented ``distributed.worker.multiprocessing-method`` setting, and
+run names), instead of each worker importing it again (on a machine with few cores those
+imports compete with the first tasks); ``distributed`` is told so through its documented
+``distributed.worker.multiprocessing-method`` setting, and
 :func:`distributed.utils.get_mp_context` is called first so that its own preload list is
 in place before ours extends it. ``HGV_WORKER_PRELOAD=0`` (or a ``distributed`` outside
 :data:`PRELOAD_DISTRIBUTED`) starts the workers as ``distributed`` does by default
@@ -146,7 +147,7 @@ def _connect(address: str):
     try:
         return Client(address, timeout=CONNECT_TIMEOUT_S)
     except Exception as error:  # noqa: BLE001 -- whatever answers there is not a scheduler
-        # (seen: a refused port times out; a non-Dask service answering with garbage makes
+        # (a refused port times out; a non-Dask service answering with garbage makes
         # distributed try to allocate exabytes, a MemoryError)
         raise InputError(
             f"--scheduler {address!r}: no Dask scheduler answered within "

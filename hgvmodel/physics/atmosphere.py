@@ -79,12 +79,23 @@ class ExponentialAtmosphere(Atmosphere):
     temperature_K : float, optional
         The (constant) temperature [K]. The thesis gives none; by default it is the one an
         isothermal atmosphere with this scale height has in hydrostatic equilibrium,
-        ``T = g0 H / R`` with ``g0 = 9.80665 m/s^2`` (243.9 K for the thesis' H).
+        ``T = g0 H / R`` with ``g0 = 9.80665 m/s^2`` (244.0 K for the thesis' H).
 
     References
     ----------
     Khan (2023), Eq. 24; the isothermal barometric formula (e.g. Anderson, *Introduction to
     Flight*, §3.3).
+
+    Examples
+    --------
+    The density falls by ``e`` every scale height; the methods take NumPy arrays too:
+
+    >>> import numpy as np
+    >>> air = ExponentialAtmosphere()
+    >>> [round(float(rho), 5) for rho in air.density(np.array([0.0, 50e3]))]
+    [1.225, 0.00112]
+    >>> round(air.isothermal_temperature_K, 1)
+    244.0
     """
 
     sea_level_density: float = 1.225

@@ -16,6 +16,7 @@ import numpy as np
 
 from hgvmodel.lean_imports import pyomo_core
 
+#: NumPy's functions: for floats and arrays (propagation, post-processing, tables).
 NUMPY = SimpleNamespace(
     exp=np.exp,
     log=np.log,
@@ -73,4 +74,6 @@ class _LazyPyomo:
         return getattr(_LazyPyomo._ns, name)
 
 
+#: Pyomo's functions: for expressions of the transcribed model (Pyomo is imported on first
+#: use).
 PYOMO = _LazyPyomo()

@@ -48,10 +48,9 @@ RECIPE = 2
 #: (text in cyipopt's ``cyipopt/cython/ipopt_wrapper.pyx``, what it becomes). In cyipopt
 #: 1.7.0 the arrays ``np_jac_g`` (``jacobian_value_cb``) and ``np_h`` (``hessian_value_cb``)
 #: are untyped, so ``values[i] = np_jac_g[i]`` copies the Jacobian and Hessian to IPOPT one
-#: Python float at a time; typed, Cython indexes the buffer directly. Measured
-#: (``benchmarks/cyipopt_copy.py``, 5 interleaved rounds): IPOPT time per iteration on the
-#: CasADi peer's NLP 1.22x -> 1.03x the peer's, shuttle 50x3 0.508 -> 0.468 s CPU per solve,
-#: the same iterations and optimum.
+#: Python float at a time; typed, Cython indexes the buffer directly, which brings IPOPT's
+#: time per iteration close to the CasADi peer's on the peer's NLP, with the same iterations
+#: and optimum (``benchmarks/cyipopt_copy.py`` compares the two builds).
 WRAPPER_PATCH = (
     (
         "    cdef np.ndarray[DTYPEd_t, ndim=1] _x = np.zeros((n,), dtype=DTYPEd)\n\n"

@@ -1,10 +1,10 @@
 """The model's NL file, written by Pyomo's NL writer with template copies compiled once.
 
-Pyomo's NL writer walks every constraint's expression tree (``AMPLRepnVisitor``); on the
-shuttle 50x3 that walk was ~90 of the ~110 ms the file took, nearly all of it in the
-collocation rows and their equations of motion, which the transcription builds as copies of
-templates (:mod:`hgvmodel.transcription.templates`: one tree per state, other variables at
-each node). :class:`TemplatedNLWriter` is Pyomo's writer with its visitor swapped for
+Pyomo's NL writer walks every constraint's expression tree (``AMPLRepnVisitor``); that walk
+is most of the time writing the file takes, nearly all of it in the collocation rows and
+their equations of motion, which the transcription builds as copies of templates
+(:mod:`hgvmodel.transcription.templates`: one tree per state, other variables at each
+node). :class:`TemplatedNLWriter` is Pyomo's writer with its visitor swapped for
 :class:`TemplatedVisitor`, which walks the first copy of each template as Pyomo does, keeps
 what that walk produced (the compiled NL fragment, linear terms and constants, its variables
 replaced by their places), and hands every later copy the same result with that copy's

@@ -191,7 +191,7 @@ def _components(model) -> tuple[list, list]:
 def _constraint_bounds(constraints) -> np.ndarray:
     """``(n, 2)`` Pyomo-level ``(lb, ub)`` of ``constraints``, +-inf where there is none
     (one standardization per constraint: ``.lb`` and ``.ub`` would standardize it twice,
-    building ``lhs - rhs`` each time: 9.4 -> 6.8 ms per thesis Step-7 model)."""
+    building ``lhs - rhs`` each time)."""
     bounds = np.empty((len(constraints), 2))
     for row, constraint in enumerate(constraints):
         low, _, high = constraint.to_bounded_expression(evaluate_bounds=True)

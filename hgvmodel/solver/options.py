@@ -70,7 +70,7 @@ class SolverOptions:
             "linear_solver": self.linear_solver,
             "sb": "yes",  # no IPOPT banner
             "nlp_scaling_method": "gradient-based",
-            # measured on thesis Step 1 (50x3 Radau): monotone 327 iterations, adaptive 2344
+            # cold starts: thesis Step 1 (50x3 Radau) takes 327 iterations monotone, 2344 adaptive
             "mu_strategy": "monotone",
             "mu_init": self.mu_init,
         }
@@ -78,9 +78,9 @@ class SolverOptions:
             options["max_wall_time"] = float(self.max_wall_time_s)
         if warm:
             options.update(
-                # measured on the thesis' limit-tightening steps 5-7 (9 steps): median IPOPT
-                # iterations 11 with the adaptive barrier update vs 24 with monotone, same
-                # optima (objectives within 5e-9 relative)
+                # on the thesis' limit-tightening steps 5-7 (9 steps) the adaptive barrier
+                # update takes a median of 11 IPOPT iterations, monotone 24, to the same optima
+                # (objectives within 5e-9 relative)
                 mu_strategy="adaptive",
                 warm_start_init_point="yes",
                 warm_start_bound_push=1e-9,

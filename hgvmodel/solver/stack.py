@@ -89,8 +89,8 @@ def check_stack() -> StackReport:
     problems: list[str] = []
     cyipopt_version = ipopt_version = linear_solver = build = ipopt_library = None
     # The KKT systems here are small: a multi-threaded BLAS inside MUMPS only contends for the
-    # cores (measured: thesis step 1 4.7 s -> 3.8 s single-threaded). Set before the bundled
-    # OpenBLAS loads; an explicit user setting wins.
+    # cores and slows the solves. Set before the bundled OpenBLAS loads; an explicit user
+    # setting wins.
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     try:
         cyipopt = cyipopt_core()
@@ -207,8 +207,8 @@ def _release(text: str) -> tuple[int, ...]:
 
 
 def _installed(distribution: str) -> bool:
-    """Whether ``distribution`` is installed (looked up by name: a scan of every installed
-    package's files to find cyipopt's owner took ~0.2 s of each command)."""
+    """Whether ``distribution`` is installed (looked up by name, not by scanning every
+    installed package's files for cyipopt's owner, a cost every command would pay)."""
     from importlib.metadata import PackageNotFoundError, version
 
     try:

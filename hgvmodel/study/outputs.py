@@ -127,7 +127,7 @@ def load_analyses(out: Path, key: str) -> dict[str, pd.DataFrame] | None:
     return tables
 
 
-@cache  # read from the installed metadata once per process (~10 ms; a manifest is written twice)
+@cache  # read from the installed metadata once per process (a manifest is written twice)
 def _versions() -> dict[str, str]:
     versions = {"python": sys.version.split()[0], "platform": platform.platform()}
     for package in (

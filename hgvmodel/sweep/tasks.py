@@ -154,8 +154,8 @@ def _solve_point(manager: ContinuationManager, task: ChainTask, point: PointTask
 
 def warm_up(problem: GlideProblem | None = None) -> None:
     """Import the modelling and solver stack and, given a problem, build and solve it once on
-    a 2-element mesh for one iteration: a worker's first point would otherwise pay ~1 s more
-    (measured on the shuttle: first build 0.8 s instead of 0.03 s, first solve +0.4 s)."""
+    a 2-element mesh for one iteration: a worker's first point would otherwise also pay the
+    one-time costs of a process's first build and first solve, many times a warm build's."""
     from hgvmodel import registry
     from hgvmodel.solver import solve
     from hgvmodel.transcription import build_model

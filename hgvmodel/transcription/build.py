@@ -128,9 +128,8 @@ def build_model(problem, guess: Trajectory | None = None):
     from pyomo.common.gc_manager import PauseGC
 
     # Pyomo's models are full of reference cycles: with the cyclic collector running, each of
-    # its full passes walks every live model, so a build got slower the more models a process
-    # held (measured, shuttle 200 x 3 after earlier builds: 0.215-0.267 s; paused: ~0.10 s,
-    # as Pyomo's own clone() does)
+    # its full passes walks every live model, so a build would get slower the more models a
+    # process holds; the collector is paused for the build, as Pyomo's own clone() does
     with PauseGC():
         return _build_model(phase_view(problem), guess)
 

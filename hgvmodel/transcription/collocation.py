@@ -70,8 +70,7 @@ def cumulative_integrals(
     scheme: str,
 ) -> list[np.ndarray]:
     """:func:`cumulative_integral` of each of ``columns`` (values over the same ``time``),
-    the quadrature computed once for all (a trajectory table's five heat loads: 5x fewer
-    quadratures, measured 22 -> 13 ms per thesis table)."""
+    the quadrature computed once for all (a trajectory table's five heat loads share one)."""
     if element_boundaries is None:
         return [_trapezoid(time, values) for values in columns]
     tau = time / time[-1]
@@ -189,7 +188,7 @@ class ElementIndex:
         """``{t_k: sum_j adot_jk x(t_j) / h}``: d ``variable`` / d tau of its collocation
         polynomial at every collocation point ``t_k``. Each is the ``LinearExpression`` that
         ``sum(x(t_j) * adot_jk / h)`` builds (the same terms and coefficients), made at once
-        from the node values looked up once (all six states of the shuttle 50x3: 20 -> 6 ms)."""
+        from the node values, each looked up once rather than once per term."""
         from pyomo.core.expr.numeric_expr import LinearExpression, MonomialTermExpression
 
         adot, terms = self.adot, range(self.ncp + 1)

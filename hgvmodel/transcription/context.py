@@ -232,8 +232,8 @@ class TranscriptionContext:
         model (or phase block); the variable ``peak`` lives on ``holder`` (default the same
         model; a multi-phase model's top level bounds every phase with one variable). Once
         per model. Without points between the nodes the optimizer can hide the peak between
-        them (measured, Betts' shuttle in two phases of 25 elements: 249.7 kW/m^2 at the
-        nodes, 255.1 between them).
+        them (Betts' shuttle in two phases of 25 elements: 249.7 kW/m^2 at the nodes, 255.1
+        between them).
         """
         pyo = pyomo_core()
 

@@ -25,8 +25,8 @@ component                  unit    meaning
 ``K - 1`` that equals ``u_rate`` at the ``K`` collocation points (the ``ode_u`` rows): it *is*
 the polynomial through the rate's node values. Bounds at the nodes alone let it overshoot in
 between -- where the rate switches from one bound to the other inside a 3-point Radau element
-(node values ``M, M, -M``) it reaches ``1.4 M`` (measured on the shuttle, 50 x 3, with node
-bounds only: 1.72 deg/s under a 1 deg/s limit, 0.028 deg/s under 0.02 deg/s). The hull rows
+(node values ``M, M, -M``) it reaches ``1.4 M`` (on the shuttle, 50 x 3, node bounds alone
+let it reach 1.72 deg/s under a 1 deg/s limit, 0.028 deg/s under 0.02 deg/s). The hull rows
 bound the Bernstein coefficients of that polynomial on ``[0, 1]``, whose convex hull contains
 it, so the rate keeps its bounds *everywhere* in the element (a sufficient condition; its
 conservatism vanishes as the mesh is refined). A coefficient that is a node value (Radau's end

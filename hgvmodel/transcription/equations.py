@@ -31,10 +31,11 @@ def add_collocation_equations(context: TranscriptionContext) -> None:
     The Lagrange coefficients ``adot`` and ``afinal`` are the ones ``dae.collocation`` stored on
     the ContinuousSet, and the rows are Pyomo.DAE's own discretization equations with the
     derivative written out (``d_x_disc_eq`` substituted into ``d_x == t_f f``), so no
-    derivative variable enters the NLP (measured on the shuttle 50x3: 2100 -> 1200 variables,
-    112 -> 59 IPOPT iterations, same optimum). They are built here in one pass over the mesh
-    instead of through DerivativeVars, whose discretization lists the whole set at every point
-    (build time grew 2.8x per doubling of the elements).
+    derivative variable enters the NLP (on the shuttle 50x3: 1200 variables against 2100 with
+    derivative variables, and 59 IPOPT iterations against 112, to the same optimum). They are
+    built here in one pass over the mesh instead of through DerivativeVars, whose
+    discretization lists the whole set at every point (its build time grows 2.8x per doubling
+    of the elements).
     """
     mesh = ElementIndex.of(context.model)
     for name in STATE_NAMES:

@@ -2,10 +2,10 @@
 
 An atmosphere spline or an aerodynamic table is a large expression (hundreds to thousands of
 nodes per evaluation), and the collocation rows, the path constraints and the objective each
-evaluate it again at every node: the NL file repeats it in every row (measured, 50 x 3: the
-US 1976 atmosphere 366k expression nodes and 2-3 s of NLP set-up; the CAV-H table 917k nodes,
-3.0 s). A model whose atmosphere or aerodynamics says ``shared_in_model = True`` instead gets
-named ``Expression`` components indexed by ``tau`` -- ``hgv_density``, ``hgv_temperature``,
+evaluate it again at every node: the NL file repeats it in every row (at 50 x 3 the US 1976
+atmosphere so repeated is 366k expression nodes, the CAV-H table 917k, each costing seconds of
+NLP set-up). A model whose atmosphere or aerodynamics says ``shared_in_model = True`` instead
+gets named ``Expression`` components indexed by ``tau`` -- ``hgv_density``, ``hgv_temperature``,
 ``hgv_speed_of_sound``, ``hgv_pressure``, ``hgv_lift_coefficient``, ``hgv_drag_coefficient``
 (the last two only for a shared aerodynamics model) -- which the NL
 writer emits once each, as defined variables that every row refers to.

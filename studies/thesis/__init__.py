@@ -54,7 +54,7 @@ def study(mesh: Mesh | None = None):
         steps=tuple(steps(mesh)),
         solver=SolverOptions(mu_init=COLD_MU_INIT),
         # a figure each for Steps 1-3 and each model's tightest step (every step's errors
-        # are in summary.csv; a figure costs ~0.3 s of CPU)
+        # are in summary.csv; a figure for every step would add noticeably to the run)
         verification_figures=(
             STEP1,
             STEP2,

@@ -96,8 +96,8 @@ def analyses(result):
     """Tables of the full study: Tables 8-9, lowest limits (directly, then the search down to
     the direct optimum: its frontier), cold starts. Each model's limits and each of its cold
     starts is a task of the run's executor (:func:`hgvmodel.execution.current`), the longest
-    kinds first (limits ~4 s, straight-line cold starts ~3 s, propagated ones ~1 s) so that
-    the workers finish together."""
+    kinds first (limits, then straight-line cold starts, then propagated ones) so that the
+    workers finish together."""
     from hgvmodel.continuation.cold_start import COLD_STARTS, continuation_row, seed_chain
     from hgvmodel.execution import current
 

@@ -39,20 +39,18 @@ DERIVED = "derived limits"
 THESIS_SERIES = "thesis limits"
 
 #: IPOPT iteration cap per trial of the lowest-limit search: a trial that needs more is
-#: counted as failed and the step is halved (converged trials took 8-114 iterations).
+#: counted as failed and the step is halved (converged trials take 8-114 iterations).
 LIMIT_SEARCH_MAX_ITERATIONS = 200
-#: Initial barrier parameter of the cold solves (Steps 1-4, rebuilt models). Measured on
-#: Steps 1-3 (CPU s, IPOPT iterations): IPOPT's default 0.1 -> 8.7 s / 420, 16.6 s / 417,
-#: 0.6 s / 38; 1e-2 -> 2.5 s / 144, 7.6 s / 576, 0.5 s / 35, with the same Step-1 optimum.
-#: Continuation seeds are close to the solution, so a smaller start is the better fit.
-#: (Measured with derivative variables and without Step 1's smoothing; now Step 1 takes 42.)
+#: Initial barrier parameter of the cold solves (Steps 1-4, rebuilt models): IPOPT's default
+#: 0.1 makes Steps 1 and 2 markedly slower, to the same Step-1 optimum. Continuation seeds
+#: are close to the solution, so a smaller start is the better fit.
 COLD_MU_INIT = 1.0e-2
-#: Step 2's own initial barrier parameter. Measured (50x3, three runs on two code versions):
-#: 1e-2 -> 282 iterations, 3.2-5.6 s; 1e-3 -> 203-209 iterations, 1.6-2.3 s, the same optimum
-#: (objective -8.721352). Step 1's optimum is worse at 1e-3 (4.4976 rad), so only Step 2.
+#: Step 2's own initial barrier parameter: at 50x3 it takes 203-209 IPOPT iterations where
+#: 1e-2 takes 282, to the same optimum (objective -8.721352). Step 1's optimum is worse at
+#: 1e-3 (4.4976 rad), so only Step 2 gets it.
 STEP2_MU_INIT = 1.0e-3
 #: IPOPT iteration budget of a cold start: the whole continuation path to Step 7 takes
-#: ~850 iterations (measured), so a cold start gets more than that.
+#: ~850 iterations, so a cold start gets more than that.
 COLD_START_MAX_ITERATIONS = 1500
 #: Step 4 used one limit for all models, 1.8e4 kW/m^2, just below the largest Step-3 peak
 #: (Sutton-Graves, 1.8117e4): 0.9935 of it. Ours: the same fraction of our largest peak.
@@ -76,8 +74,8 @@ STEP0_STATE = dict(
 #: Weight of Step 1's bank-smoothing term (GlideProblem.control_smoothing; Step 2 and
 #: later: none, which reproduces Step 2's optimum to 1e-6). At 100 km the bank barely acts,
 #: and without it Step 1 lands on controls that jump between +60 and -60 deg from node to node
-#: (measured, 50x3: max re-propagation error 3e-2, 1.2 km final-altitude miss, longitudinal
-#: range 4.5046 rad); with 1e-3: 4.5128 rad, 2.5e-4, 42 instead of 117 IPOPT iterations.
+#: (50x3: max re-propagation error 3e-2, 1.2 km final-altitude miss, longitudinal range
+#: 4.5046 rad, 117 IPOPT iterations); with 1e-3: 4.5128 rad, 2.5e-4 and 42 iterations.
 CONTROL_SMOOTHING = 1.0e-3
 
 

@@ -58,8 +58,8 @@ FRONTIER_QUANTITIES = (
     ("heat_load_MJ_m2", "own-model heat load [MJ/m²]"),
 )
 #: Margins of the frontier figure [in] (:func:`hgvmodel.analysis.canvas.grid_margins`):
-#: fixed, not matplotlib's constrained layout (measured: 0.39 s of CPU instead of 0.75 s,
-#: with :mod:`hgvmodel.analysis.canvas`' PNG and title changes).
+#: fixed, not matplotlib's constrained layout, which measures every text of the figure on
+#: each draw (and ``savefig`` draws it twice).
 FRONTIER_MARGINS_IN = {
     "left": 0.95,
     "right": 0.2,
@@ -355,8 +355,8 @@ def _heat_load_figures(result, folder: Path) -> Plan:
 
 def figure_plan(result, folder: Path) -> Plan:
     """(figure name, draw) pairs for every figure whose steps have a trajectory, the longest
-    to draw first (Figs 25-28, four figures, and the frontier, ~0.4 s each; the others ~0.1
-    s), so that the cores drawing them finish together."""
+    to draw first (Figs 25-28, four figures, and the frontier each take several times as long
+    as the others), so that the cores drawing them finish together."""
     return [
         ("figs 25-28", partial(_draw_continuation, result, folder)),
         (

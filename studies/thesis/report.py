@@ -134,7 +134,8 @@ def _step1_altitude_km(result) -> float:
 
 
 def _decisions_section(result, facts) -> str:
-    """The interpretation decisions (SPEC §3), with the numbers they set."""
+    """The decisions this study makes where the thesis leaves room for interpretation, with
+    the numbers they set."""
     low, high = _thesis_lowering()
     drop = (facts["step3_h0_km"] - FINAL_ALTITUDE_M / 1e3) if "step3_h0_km" in facts else NAN
     largest = max(THESIS_STEP3_PEAKS_TEXT, key=THESIS_STEP3_PEAKS_TEXT.get)

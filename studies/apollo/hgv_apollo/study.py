@@ -59,25 +59,24 @@ independently) to 1e-12 relative at several states.
 
 Start
 -----
-With u free in [-180, 180] deg, 12 of the 13 starts tried end locally infeasible (at 25 and 50
-elements, with these and earlier state bounds: hgvmodel's naive straight line -- states linear
-between the boundary values, alpha at the maximum lift-to-drag ratio -- with T guesses of
-225-505 s, and constant-u propagations of 60-230 s), the control running to +-180 deg: for |u|
+With u free in [-180, 180] deg, nearly every start ends locally infeasible (at 25 and 50
+elements: hgvmodel's naive straight line -- states linear between the boundary values, alpha
+at the maximum lift-to-drag ratio -- with T guesses of 225-505 s, and constant-u propagations
+of 60-230 s), the control running to +-180 deg: for |u|
 > 90 deg the capsule has the lift it has at 180 deg - u but more drag (C_D up to 2.074 against
 0.274 at u = 0), a second branch the iterates fall into. So u is bounded to [-90, 90] deg (the
 range of Bornemann's lecture version of this example); the bound is inactive at the optimum (u
-in [-67.4, 68.2] deg) and does not change the answer. With it, every start tried converged to
-the same optimum (with earlier state bounds, one did not: the straight line with a 150 s guess
-at 50 elements). The first solve (25 elements) is seeded by a flight at constant u = 39.95 deg,
+in [-67.4, 68.2] deg) and does not change the answer. With it, every start tried converges to
+the same optimum. The first solve (25 elements) is seeded by a flight at constant u = 39.95 deg,
 the maximum lift-to-drag angle (cos u = 0.9 / 1.174), propagated for 100 s: it meets the
 initial state exactly and ends as the capsule climbs back through 250,000 ft, at v = 0.287
-(target 0.27) and gamma = +6 deg (target 0). Measured at 25 elements: 106 IPOPT iterations from
-it (73-178 at 25 and 50 elements for durations of 100-300 s and u from 20 to 60 deg, against
+(target 0.27) and gamma = +6 deg (target 0). At 25 elements the solve takes 106 IPOPT iterations
+from it (73-178 at 25 and 50 elements for durations of 100-300 s and u from 20 to 60 deg, against
 189-379 from the straight line). Each finer mesh is seeded by the coarser solution.
 
 Solver tolerance: the objective is of order 0.03 (scale 1, so that ``objective_value`` is J),
-and with IPOPT's default ``tol`` 1e-8 T was determined only to ~1e-3 s (measured at 200
-elements: T 9e-4 s and J 1.6e-9 off the reference). With ``tol`` 1e-11 the meshes converge
+and with IPOPT's default ``tol`` 1e-8 T is determined only to ~1e-3 s (at 200 elements: T
+9e-4 s and J 1.6e-9 off the reference). With ``tol`` 1e-11 the meshes converge
 cleanly at order ~5 in both J and T (the superconvergence of 3-point Radau collocation).
 
 References
