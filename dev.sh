@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Set up and run hgvmodel:  ./dev.sh setup | study [ARGS...] | test [PYTEST ARGS...] | lint
+# Set up and run hgvmodel:  ./dev.sh setup | study [ARGS...] | test [PYTEST ARGS...] | lint | docs
 # Every subcommand runs the set-up first; when nothing has changed it only checks (< 2 s).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
@@ -119,12 +119,19 @@ lint() {
     "$VENV/bin/ruff" format --check --quiet .
 }
 
+# The documentation (docs/, Sphinx) into docs/_build/html, warnings as errors; its tutorials
+# are run as it builds (again only when a tutorial changed).
+docs() {
+    "$PY" -m sphinx -W --keep-going -q -b html docs docs/_build/html
+}
+
 cmd=${1:-}
 [ $# -gt 0 ] && shift
 case "$cmd" in
     setup) setup ;;
     study) setup; exec "$VENV/bin/hgv" study thesis --out results/thesis "$@" ;;
-    test)  setup; lint; exec "$PY" -m pytest -q "$@" ;;
+    test)  setup; lint; docs; exec "$PY" -m pytest -q "$@" ;;
     lint)  setup; lint ;;
-    *) echo "usage: $0 setup | study [ARGS...] | test [PYTEST ARGS...] | lint" >&2; exit 2 ;;
+    docs)  setup; docs; echo "dev.sh: docs/_build/html/index.html" >&2 ;;
+    *) echo "usage: $0 setup | study [ARGS...] | test [PYTEST ARGS...] | lint | docs" >&2; exit 2 ;;
 esac

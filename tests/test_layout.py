@@ -161,3 +161,21 @@ def test_no_module_is_larger_than_the_limit(folder):
         if (count := len(path.read_text().splitlines())) > MAX_MODULE_LINES
     ]
     assert large == []
+
+
+def test_every_package_of_the_tree_is_in_the_distribution():
+    """``[tool.setuptools] packages`` names every package folder (an editable install finds
+    the others too, a built wheel would not have them)."""
+    import tomllib
+
+    root = Path(__file__).resolve().parents[1]
+    settings = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]
+    folders = {name: root / path for name, path in settings["package-dir"].items()}
+    found = set()
+    for name, folder in folders.items():
+        for init in folder.rglob("__init__.py"):
+            parts = init.parent.relative_to(folder).parts
+            if "apollo" in parts or "__pycache__" in parts:  # its own distribution
+                continue
+            found.add(".".join((name, *parts)))
+    assert found == set(settings["packages"])
