@@ -63,7 +63,7 @@ html_static_path = ["_static"]
 html_theme_options = {
     "description": "Hypersonic glide trajectory optimization",
     "fixed_sidebar": True,
-    "page_width": "1100px",
-    "sidebar_width": "240px",
+    "page_width": "1280px",
+    "sidebar_width": "250px",
 }
 html_sidebars = {"**": ["about.html", "navigation.html", "relations.html", "searchbox.html"]}

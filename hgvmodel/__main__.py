@@ -1,3 +1,5 @@
+"""Run the ``hgv`` command line as ``python -m hgvmodel``."""
+
 import sys
 
 from hgvmodel.cli import command

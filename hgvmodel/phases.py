@@ -344,6 +344,8 @@ def _check_waypoints(phases: tuple[Phase, ...], problems: tuple[GlideProblem, ..
 
 
 def is_multi_phase(problem) -> bool:
+    """Whether ``problem`` is a :class:`MultiPhaseProblem` (rather than a one-phase
+    :class:`~hgvmodel.problem.GlideProblem`)."""
     return isinstance(problem, MultiPhaseProblem)
 
 

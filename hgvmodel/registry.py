@@ -25,6 +25,29 @@ from hgvmodel.errors import InputError, PluginError, PluginWarning
 
 @dataclass(frozen=True)
 class PluginInfo:
+    """One discovered or registered plugin: where it comes from, and what loading it gave.
+
+    Exactly one of ``plugin`` and ``error`` is set once the entry point has been loaded.
+
+    Attributes
+    ----------
+    name : str
+        The plugin's name in its group (the entry point's name).
+    group : str
+        The entry-point group, e.g. ``hgvmodel.heating``.
+    value : str
+        The entry point's target, ``"module:attribute"``.
+    distribution : str
+        The name of the distribution that declares the entry point (``"<runtime>"`` for a
+        plugin registered from code with :meth:`PluginGroup.register`, ``"<unknown>"`` if
+        the entry point names none).
+    plugin : object, optional
+        The loaded object, None if loading failed: a subclass of the group's base class (for
+        ``hgvmodel.studies``, which has none, a function returning a study).
+    error : str, optional
+        Why loading failed, ``"ExceptionType: message"``; None if it did not.
+    """
+
     name: str
     group: str
     value: str  # "module:attribute"

@@ -70,6 +70,12 @@ def storage_error(path: Path, error: OSError, doing: str = "write") -> StorageEr
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically (see the module docstring), creating its folder.
+
+    The file gets mode 0644 (the temporary file is created 0600, its owner's only). Returns
+    ``path``; a failed write raises :class:`~hgvmodel.errors.StorageError` naming it, with
+    ``path`` left as it was and no temporary file behind.
+    """
     path = Path(path)
     temporary = None
     try:
@@ -93,6 +99,7 @@ def atomic_write_bytes(path: Path, data: bytes) -> Path:
 
 
 def atomic_write_text(path: Path, text: str) -> Path:
+    """Write ``text`` to ``path`` as UTF-8, atomically (:func:`atomic_write_bytes`)."""
     return atomic_write_bytes(path, text.encode("utf-8"))
 
 
@@ -111,6 +118,8 @@ def parquet_bytes(frame: pd.DataFrame) -> bytes:
 
 
 def read_parquet_bytes(data: bytes) -> pd.DataFrame:
+    """The table in ``data``, the bytes of a Parquet file (the inverse of
+    :func:`parquet_bytes`)."""
     import io
 
     import pandas as pd
@@ -129,14 +138,19 @@ def trajectory_files(frame: pd.DataFrame) -> dict[str, bytes]:
 
 
 def atomic_write_csv(path: Path, frame: pd.DataFrame) -> Path:
+    """Write ``frame`` to ``path`` as :func:`csv_bytes`, atomically."""
     return atomic_write_bytes(path, csv_bytes(frame))
 
 
 def json_text(data: object) -> str:
+    """``data`` as the JSON every record is stored in: indented, keys sorted (the same data
+    gives the same text, and checksum), a value JSON has no type for written as its
+    ``str``."""
     return json.dumps(data, indent=2, sort_keys=True, default=str) + "\n"
 
 
 def atomic_write_json(path: Path, data: object) -> Path:
+    """Write ``data`` to ``path`` as :func:`json_text`, atomically."""
     return atomic_write_text(path, json_text(data))
 
 

@@ -47,6 +47,8 @@ def require_finite(field: str, value) -> float:
 
 
 def require_positive(field: str, value: float, unit: str = "") -> float:
+    """``value`` as a float, if it is a finite number greater than zero (:func:`require_finite`);
+    ``unit`` (e.g. ``"m"``) is named in the message."""
     number = require_finite(field, value)
     if number <= 0.0:
         suffix = f" {unit}" if unit else ""
@@ -55,6 +57,8 @@ def require_positive(field: str, value: float, unit: str = "") -> float:
 
 
 def require_range(field: str, value: float, low: float, high: float, unit: str = "") -> float:
+    """``value`` as a float, if it is a finite number in ``[low, high]`` (both ends allowed);
+    ``unit`` (e.g. ``"rad"``) is named in the message."""
     number = require_finite(field, value)
     if not low <= number <= high:
         suffix = f" {unit}" if unit else ""
@@ -85,10 +89,12 @@ def require_int(field: str, value: int, low: int, high: int) -> int:
 
 
 def require_optional_int(field: str, value, low: int, high: int) -> int | None:
+    """``None``, or an integer in ``[low, high]`` (:func:`require_int`)."""
     return None if value is None else require_int(field, value, low, high)
 
 
 def require_optional_number(field: str, value) -> float | None:
+    """``None``, or ``value`` as a float if it is a finite real number (:func:`require_finite`)."""
     return None if value is None else require_finite(field, value)
 
 
@@ -109,6 +115,7 @@ def require_text(field: str, value, *, empty: bool = True) -> str:
 
 
 def require_optional_text(field: str, value, *, empty: bool = True) -> str | None:
+    """``None``, or a string (non-empty unless ``empty``; :func:`require_text`)."""
     return None if value is None else require_text(field, value, empty=empty)
 
 
@@ -154,6 +161,8 @@ def require_instance(field: str, value, kind: type | tuple[type, ...], *, option
 
 
 def require_callable(field: str, value, *, optional: bool = True) -> Callable | None:
+    """``value`` if it is callable (a function, a class, an object with ``__call__``), or
+    ``None`` when ``optional``."""
     if value is None and optional:
         return None
     if not callable(value):

@@ -72,7 +72,7 @@ _UNITS = {
 
 
 class V2RhoPeak(NamedTuple):
-    """Where :math:`V^2\\rho` peaks along a trajectory (thesis Fig. 30)."""
+    r"""Where :math:`V^2\rho` peaks along a trajectory (thesis Fig. 30)."""
 
     row: int
     """Positional row index of the peak."""
@@ -84,7 +84,7 @@ class V2RhoPeak(NamedTuple):
 
 
 def v2rho_peak(frame: pd.DataFrame) -> V2RhoPeak:
-    """Locate the maximum of the drag term :math:`V^2\\rho` of thesis Eq. 26.
+    r"""Locate the maximum of the drag term :math:`V^2\rho` of thesis Eq. 26.
 
     Parameters
     ----------
@@ -196,13 +196,13 @@ def plot_continuation_steps(frames: Mapping[str, pd.DataFrame], out_dir) -> list
 
 
 def plot_speed_rate_terms(frame: pd.DataFrame, out_path, *, title: str | None = None) -> Path:
-    """The drag and gravity terms of the speed rate, thesis Eq. 27d / Fig. 29, and their sum.
+    r"""The drag and gravity terms of the speed rate, thesis Eq. 27d / Fig. 29, and their sum.
 
     Parameters
     ----------
     frame : pandas.DataFrame
         Trajectory table with ``time_s`` [s], ``drag_acceleration_m_s2`` (:math:`-D/m`) and
-        ``gravity_acceleration_m_s2`` (:math:`-g\\sin\\gamma`) [m/s^2].
+        ``gravity_acceleration_m_s2`` (:math:`-g\sin\gamma`) [m/s^2].
     out_path : path-like
         PNG file to write.
     title : str, optional
@@ -226,7 +226,7 @@ def plot_speed_rate_terms(frame: pd.DataFrame, out_path, *, title: str | None = 
 
 
 def plot_v2rho(frame: pd.DataFrame, out_path, *, title: str | None = None) -> Path:
-    """:math:`V^2\\rho` vs time with its peak (from :func:`v2rho_peak`) marked, thesis Fig. 30.
+    r""":math:`V^2\rho` vs time with its peak (from :func:`v2rho_peak`) marked, thesis Fig. 30.
 
     Parameters
     ----------
@@ -637,6 +637,11 @@ def _model_columns(frame: pd.DataFrame, prefix: str, suffix: str) -> dict[str, s
 
 
 def nonempty_frames(frames: Mapping[str, pd.DataFrame]) -> Mapping[str, pd.DataFrame]:
+    """``frames`` unchanged, or a ValueError if it holds no trajectory to plot.
+
+    The multi-trajectory plots call it before they open a figure, so that an empty mapping
+    is an error rather than a PNG with empty axes.
+    """
     if not frames:
         raise ValueError("no trajectories to plot")
     return frames

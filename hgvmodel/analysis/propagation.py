@@ -21,6 +21,9 @@ ControlLaw = Callable[[float, State], Controls]
 
 
 def constant_controls(bank: float = 0.0, angle_of_attack: float = 0.0) -> ControlLaw:
+    """A control law for :func:`propagate` that holds the bank angle [rad] and angle of
+    attack [rad] fixed whatever the time and state.
+    """
     controls = Controls(bank=bank, angle_of_attack=angle_of_attack)
     return lambda time, state: controls
 

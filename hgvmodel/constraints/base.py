@@ -192,7 +192,7 @@ class PathConstraint(ABC):
         return block
 
     def block(self, model):
-        """This constraint's block in ``model``."""
+        """The block of ``model`` that holds this constraint's rows, found by its name."""
         return model.component(self.name)
 
     def set_limits(self, model, planet) -> None:

@@ -198,7 +198,12 @@ class Solve:
         require_instance(f"{where} refine", self.refine, MeshRefinement, optional=True)
 
     def problem_after(self, previous: StepOutcome | None) -> GlideProblem:
-        """This step's problem, given the outcome of its seed step."""
+        """The problem the step solves, given the outcome of its seed step.
+
+        An explicit ``problem`` is returned as it is; otherwise the seed step's problem is
+        passed to ``derive`` (with the seed's outcome) or has ``changes`` applied. An
+        :class:`~hgvmodel.errors.InputError` if there is no seed problem to start from.
+        """
         if self.problem is not None:
             return self.problem
         if previous is None or previous.problem is None:

@@ -63,6 +63,13 @@ def solve_subject(problem: GlideProblem, refine: object = None) -> dict:
 
 
 def folder_name(index: int, name: str) -> str:
+    """The folder ``<NN>_<name>`` of step number ``index``: the number in two digits, the name
+    in lower case with each run of characters other than ASCII letters and digits made one
+    underscore, so that any step name is a portable file name.
+
+    >>> folder_name(3, "Heat rate <= 4 MW/m^2")
+    '03_heat_rate_4_mw_m_2'
+    """
     slug = re.sub(r"[^A-Za-z0-9]+", "_", name).strip("_").lower()
     return f"{index:02d}_{slug}"
 

@@ -84,6 +84,9 @@ class Controls(NamedTuple):
 
 
 class AerodynamicForces(NamedTuple):
+    """Lift and drag [N] (thesis Eq. 25-26), of the same kind as the state they were computed
+    from: floats, NumPy arrays or Pyomo expressions."""
+
     lift: object  # [N]
     drag: object  # [N]
 
@@ -187,6 +190,9 @@ def state_derivatives(
 
 
 class RotationTerms(NamedTuple):
+    """What a rotating planet adds to the rates of speed [m/s^2], flight-path angle [rad/s]
+    and heading [rad/s] (see :func:`rotation_terms`)."""
+
     speed: object  # [m/s^2]
     flight_path_angle: object  # [rad/s]
     heading: object  # [rad/s]
@@ -267,6 +273,9 @@ def rotation_terms(state: State, planet: Planet, *, xp=NUMPY) -> RotationTerms:
 
 
 class SpeedRateTerms(NamedTuple):
+    """The drag term ``-D/m`` and gravity term ``-g sin(gamma)`` [m/s^2] of the speed rate,
+    thesis Eq. 27d (see :func:`speed_rate_terms`)."""
+
     drag: object  # -D/m [m/s^2]
     gravity: object  # -g sin(gamma) [m/s^2]
 

@@ -68,6 +68,7 @@ WRAPPER_PATCH = (
 
 
 def say(message: str) -> None:
+    """Print ``message`` to stderr, prefixed ``cyipopt install:`` and flushed at once."""
     print(f"cyipopt install: {message}", file=sys.stderr, flush=True)
 
 
@@ -85,6 +86,8 @@ def casadi_folder() -> Path | None:
 
 
 def installed_version(distribution: str) -> str | None:
+    """The installed version of ``distribution`` from its metadata (nothing is imported), or
+    None if it is not installed."""
     try:
         return version(distribution)
     except PackageNotFoundError:
@@ -103,6 +106,8 @@ def wanted() -> dict:
 
 
 def read_record() -> dict | None:
+    """The record of the installed build (``sys.prefix``/:data:`RECORD`); None if there is
+    none or it is not valid JSON, and :func:`ensure` then installs again."""
     try:
         return json.loads((Path(sys.prefix) / RECORD).read_text())
     except (OSError, ValueError):
@@ -110,6 +115,7 @@ def read_record() -> dict | None:
 
 
 def write_record(record: dict) -> None:
+    """Record the build now installed in ``sys.prefix``/:data:`RECORD`, as JSON."""
     (Path(sys.prefix) / RECORD).write_text(json.dumps(record, indent=1) + "\n")
 
 
@@ -183,9 +189,9 @@ def build_against_casadi(casadi: Path) -> str | None:
 
 
 def patched_source(folder: Path, env: dict) -> Path | str:
-    """cyipopt's sdist unpacked in ``folder`` with :data:`WRAPPER_PATCH` applied (unpatched,
-    with a message, if its source differs); or why it could not be fetched. ``env`` finds
-    IPOPT (pip builds the sdist's metadata on download)."""
+    """The sdist of cyipopt :data:`CYIPOPT` unpacked in ``folder`` with :data:`WRAPPER_PATCH`
+    applied (unpatched, with a message, if its source differs); or why it could not be fetched.
+    ``env`` finds IPOPT (pip builds the sdist's metadata on download)."""
     import tarfile
 
     completed = _pip(
@@ -218,6 +224,11 @@ def patched_source(folder: Path, env: dict) -> Path | str:
 
 
 def install_fallback() -> int:
+    """Replace any cyipopt by the prebuilt :data:`FALLBACK` and record it.
+
+    Returns the exit code: 0 if it installed and cyipopt then imports (in a fresh
+    interpreter, :func:`loaded_build`), else 1 with pip's output reported.
+    """
     _uninstall("cyipopt")
     completed = _pip("install", FALLBACK)
     if completed.returncode != 0 or loaded_build() is None:

@@ -52,6 +52,39 @@ class Multipliers:
 
 @dataclass(frozen=True)
 class SolveResult:
+    """The outcome of one IPOPT solve (:func:`hgvmodel.solver.ipopt.solve`); the solution
+    itself is in the model's variables.
+
+    Attributes
+    ----------
+    status : SolveStatus
+        IPOPT's outcome; only a :attr:`~SolveStatus.converged` one is a solution.
+    ipopt_status : int
+        IPOPT's ApplicationReturnStatus code, as :data:`IPOPT_STATUS` maps it.
+    message : str
+        IPOPT's status message, or the evaluation error that ended the solve.
+    iterations : int
+        IPOPT iterations.
+    objective : float
+        The problem's (scaled) objective at the solution, without any control-smoothing term
+        (see ``GlideProblem.control_smoothing``); NaN after an evaluation error.
+    nlp_setup_time_s : float
+        Wall time [s] to set up the NLP (built, or reused) and IPOPT's options and starting
+        point.
+    solve_time_s : float
+        Wall time [s] inside IPOPT.
+    warm_started : bool
+        Whether IPOPT started from the given multipliers.
+    multipliers : Multipliers or None
+        The solution's multipliers, to warm-start a later solve; None after an evaluation
+        error.
+    evaluation_time_s : float
+        The part [s] of ``solve_time_s`` spent in IPOPT's callbacks (function and derivative
+        values).
+    nlp_reused : bool
+        Whether the solve ran on the NLP of the model this one was cloned (recycled) from.
+    """
+
     status: SolveStatus
     ipopt_status: int
     message: str

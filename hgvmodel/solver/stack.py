@@ -37,6 +37,27 @@ MUMPS_WARN_BELOW = (5, 6)
 
 @dataclass(frozen=True)
 class StackReport:
+    """What :func:`check_stack` (or :func:`probe_stack`) found of the solver stack.
+
+    Attributes
+    ----------
+    cyipopt_version, ipopt_version : str or None
+        The versions of cyipopt and of the IPOPT it wraps; None if cyipopt does not import.
+    pynumero_asl : bool
+        Whether PyNumero's AMPL Solver Library interface is built and loads.
+    asl_library : str or None
+        The path of Debian's ``libamplsolver``, None if it is not installed.
+    linear_solver : str or None
+        ``mumps`` (assumed) from :func:`check_stack`; the solver and its release IPOPT
+        reports, e.g. ``MUMPS 5.8.2``, from :func:`probe_stack`.
+    problems : tuple of str
+        Each problem that makes the stack unusable, with its fix; empty if it works.
+    ipopt_library : str or None
+        The file ``libipopt`` was loaded from in this process.
+    warnings : tuple of str
+        What works but should not be so, e.g. a slow MUMPS (:func:`probe_stack` only).
+    """
+
     cyipopt_version: str | None
     ipopt_version: str | None
     pynumero_asl: bool
@@ -71,6 +92,8 @@ class StackReport:
 
 
 def asl_library() -> str | None:
+    """The first of :data:`ASL_LIBRARY_CANDIDATES` that exists, the path of Debian's AMPL
+    Solver Library (package ``libamplsolver-dev``); None if none does."""
     return next((path for path in ASL_LIBRARY_CANDIDATES if Path(path).exists()), None)
 
 
@@ -86,6 +109,13 @@ def _fix_for(problem: str) -> str:
 
 @cache
 def check_stack() -> StackReport:
+    """Report which cyipopt, IPOPT and PyNumero ASL interface this process can use, and the
+    problems with their fixes.
+
+    Cheap enough for every solving process (nothing is solved; cached after the first call):
+    it imports cyipopt, so it first sets ``OPENBLAS_NUM_THREADS=1`` unless already set, since
+    a multi-threaded BLAS only slows MUMPS down on these small KKT systems.
+    """
     problems: list[str] = []
     cyipopt_version = ipopt_version = linear_solver = build = ipopt_library = None
     # The KKT systems here are small: a multi-threaded BLAS inside MUMPS only contends for the

@@ -105,6 +105,28 @@ class Study:
 
 @dataclass
 class StudyResult:
+    """What running a :class:`Study` gives: the steps' outcomes and the tables made from them.
+
+    Attributes
+    ----------
+    study : Study
+        The study that was run.
+    outcomes : list of StepOutcome
+        One per step run, in step order.
+    frames : dict[str, pandas.DataFrame]
+        Step name -> its trajectory table (display units, the unit in each column's name; see
+        :doc:`/reference/outputs`), for every step that has a trajectory.
+    verifications : dict[str, Verification]
+        Step name -> the re-propagation check of its solution, for every solved step.
+    summary : pandas.DataFrame
+        One row per step, as in ``summary.csv`` (with the study's ``summary_columns``).
+    timings : dict[str, float]
+        Wall time [s] of each phase of the run, e.g. ``solve_s``, ``analyses_s``,
+        ``total_s``.
+    tables : dict[str, pandas.DataFrame]
+        Name -> table of the study's analyses (written as ``tables/<name>.csv``).
+    """
+
     study: Study
     outcomes: list[StepOutcome]
     frames: dict[str, pd.DataFrame]

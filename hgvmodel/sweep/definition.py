@@ -295,6 +295,12 @@ class Point:
 
 
 def point_name(index: int, count: int) -> str:
+    """The name of point ``index`` of ``count``: ``p`` and the index in at least five digits,
+    more if the last index needs them, so that the names sort in point order.
+
+    >>> point_name(7, 100), point_name(7, 1_000_001)
+    ('p00007', 'p0000007')
+    """
     return f"p{index:0{max(5, len(str(count - 1)))}d}"
 
 

@@ -144,6 +144,8 @@ def write_table(out: Path, frame: pd.DataFrame) -> dict[str, str]:
 
 
 def versions() -> dict[str, str]:
+    """The Python version, the platform and the installed version of each package a sweep's
+    results depend on (those not installed are left out), for the manifest."""
     found = {"python": sys.version.split()[0], "platform": platform.platform()}
     for package in ("hgvmodel", "pyomo", "numpy", "pandas", "distributed", "pyarrow", "cyipopt"):
         try:

@@ -75,6 +75,9 @@ def start_lineage(model) -> None:
 
 
 def has_lineage(model) -> bool:
+    """Whether ``model`` belongs to a lineage (it was built by
+    :func:`~hgvmodel.transcription.build.build_model`, or cloned from such a model), so that
+    :func:`copy_state` may recycle it."""
     return isinstance(getattr(model, _LINEAGE, None), Lineage)
 
 
