@@ -1,4 +1,4 @@
-"""Betts' Space Shuttle reentry (SPEC §6) written directly in CasADi: the benchmark's peer.
+"""Betts' Space Shuttle reentry written directly in CasADi: the benchmark's peer.
 
 What a user who skipped hgvmodel would write with ``casadi.Opti``: the same problem as
 ``studies/shuttle.py`` (thesis equations of motion with psi = 90 deg - psi_Betts,

@@ -165,7 +165,7 @@ def per_iteration(run: dict) -> float:
 def item_ipopt_builds(report: Report, rounds: int, guess: dict) -> None:
     """Diagnostic: the peer's NLP solved by both IPOPT builds from the same point
     (``guess``: hgvmodel's straight line at the peer's points), ``rounds`` interleaved
-    rounds; the median per-round ratio of the time per iteration against issue 16's target."""
+    rounds; the median per-round ratio of the time per iteration against its target."""
     import casadi as ca
     import casadi_shuttle as peer
 
@@ -197,5 +197,5 @@ def item_ipopt_builds(report: Report, rounds: int, guess: dict) -> None:
         1.05,
         ".2f",
         "×",
-        target_text="≤ 1.05× (issue 16)",
+        target_text="≤ 1.05×",
     )

@@ -23,7 +23,7 @@ PIN_TO_ONE_CPU = (
 
 
 def item_main_job(report: Report, tmp: Path) -> None:
-    """8. ``hgv study thesis --fresh`` (best of ``THESIS_RUNS``) against issue 14's 20 s, and
+    """8. ``hgv study thesis --fresh`` (best of ``THESIS_RUNS``) against its 20 s target, and
     the same on one CPU: its time, and how far its summary and lowest limits are from it."""
     import pandas as pd
 

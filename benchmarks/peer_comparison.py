@@ -122,7 +122,7 @@ def _nlp_size(sample: dict) -> str:
 
 def _in_process(report: Report, rounds: int, guess: dict) -> tuple[dict, dict]:
     """Build + solve in-process, ``rounds`` rounds of the peer's solve then ours (after one
-    first call of each); the median ratio against issue 16's target. Returns the median
+    first call of each); the median ratio against its target. Returns the median
     run of each (ours, theirs)."""
     import casadi
     import casadi_shuttle as peer
@@ -160,7 +160,7 @@ def _in_process(report: Report, rounds: int, guess: dict) -> tuple[dict, dict]:
         f"iterations, {heat['final_latitude_deg']:.4f}°, {heat['final_time_s']:.2f} s "
         f"[{heat['status']}]",
     )
-    report.side_by_side("3", "in-process", ours_samples, theirs_samples, 0.6, " (issue 16)")
+    report.side_by_side("3", "in-process", ours_samples, theirs_samples, 0.6, "")
     return ours, theirs
 
 
@@ -182,7 +182,7 @@ def _same_optimum(report: Report, ours: dict, theirs: dict) -> None:
 
 def _whole_process(report: Report, rounds: int, tmp: Path) -> None:
     """``hgv study shuttle`` against ``python benchmarks/casadi_shuttle.py``, ``rounds``
-    interleaved rounds; the median ratio against issue 16's target."""
+    interleaved rounds; the median ratio against its target."""
     out = tmp / "shuttle_process"
     ours_cmd = hgv_command() + [
         *("study", "shuttle", "--case", "unconstrained", "--no-figures", "--fresh"),
@@ -212,7 +212,7 @@ def _whole_process(report: Report, rounds: int, tmp: Path) -> None:
         f"{theirs['max_rss_mb']:.0f} MB; {answer(theirs)['final_latitude_deg']:.5f}°); best "
         f"{best(peer_runs)['total_s']:.2f} s",
     )
-    report.side_by_side("3", "whole-process", ours_runs, peer_runs, 1.5, " (issue 16)")
+    report.side_by_side("3", "whole-process", ours_runs, peer_runs, 1.5, "")
     manifest = manifest_timings(out)
     report.notes.append(
         f"Whole-process `hgv study shuttle` (last run, manifest timings_s): steps "

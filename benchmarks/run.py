@@ -1,4 +1,4 @@
-"""hgvmodel's benchmark: every figure of issue 5, measured in one run, against its target.
+"""hgvmodel's benchmark: every figure, measured in one run, against its target.
 
     python benchmarks/run.py [--quick] [--out FILE.md] [--repeats N] [--items 2,7]
 
@@ -51,7 +51,7 @@ PEER_ROUNDS = 5
 
 
 def parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(description="hgvmodel benchmark (issue 5)")
+    parser = argparse.ArgumentParser(description="hgvmodel benchmark")
     parser.add_argument(
         "--quick",
         action="store_true",

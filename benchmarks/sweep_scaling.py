@@ -1,4 +1,4 @@
-"""Item 7 (issue 14): a 64-point sweep on 1 and on 2 Dask workers.
+"""Item 7: a 64-point sweep on 1 and on 2 Dask workers.
 
 The sweep: Betts' shuttle (maximum crossrange, ``SWEEP_ELEMENTS`` x 3), 64 independent points
 (vehicle mass on a grid), each solved cold from the default guess in its own task. Each

@@ -1,4 +1,4 @@
-"""Fault tests (issue 15): a study's output folder after a fault and a rerun holds what a
+"""Fault tests: a study's output folder after a fault and a rerun holds what a
 clean run's holds (every numeric table column but the timings), whatever the fault was --
 kill -9 at several points, SIGINT/SIGTERM, a full disk, truncated, bit-flipped, edited or
 wrong-shape stored files, stale temporary files -- and every fault is reported in one line.

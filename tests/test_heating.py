@@ -66,7 +66,7 @@ def test_galman_over_chapman_is_0_1566_v_to_the_0_2(speed):
     assert coefficient == pytest.approx(0.1566, rel=2e-4)
     assert galman / chapman == pytest.approx(coefficient * speed**0.2, rel=1e-12)
     assert galman / chapman == pytest.approx(0.1566 * speed**0.2, rel=2e-4)
-    # SPEC §3: below Table 8's 0.97 everywhere up to 8 km/s (0.94511 at 8 km/s)
+    # below Table 8's 0.97 everywhere up to 8 km/s (0.94511 at 8 km/s)
     assert galman / chapman < 0.9452
 
 

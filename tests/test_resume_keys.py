@@ -1,5 +1,5 @@
 """Resume keys cover what produced a result: the content of every object (never an id-bearing
-``repr``) and the code of every plugin involved, in every process alike (issue 15, item 1).
+``repr``) and the code of every plugin involved, in every process alike.
 
 The end-to-end case installs a real plugin package (``tests/plugin_packages/
 hgv_coefficient_plugin``), runs its small study with ``python -m hgvmodel study`` in a child

@@ -1,4 +1,4 @@
-"""Betts' Space Shuttle reentry (SPEC §6): the external benchmark as a regression test.
+"""Betts' Space Shuttle reentry: the external benchmark as a regression test.
 
 Reference values: Betts, *Practical Methods for Optimal Control and Estimation Using Nonlinear
 Programming*, 2nd ed., SIAM (2010), Example 6.1, as recorded in dymos' regression test
@@ -162,7 +162,7 @@ def test_problem_data_in_si():
 
 
 def _betts_rhs(alpha_deg: float, beta: float):
-    """Betts' equations of motion in his English units, typed from SPEC §6 / Example 6.1."""
+    """Betts' equations of motion in his English units, typed from Example 6.1."""
     radius_earth, mu = 20902900.0, 0.14076539e17
     mass, area = 203000.0 / 32.174, 2690.0
     lift_coefficient = -0.20704 + 0.029244 * alpha_deg

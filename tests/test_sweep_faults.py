@@ -1,4 +1,4 @@
-"""Fault tests of ``hgv sweep`` (issue 15): SIGINT/SIGTERM while the chains run, and damaged
+"""Fault tests of ``hgv sweep``: SIGINT/SIGTERM while the chains run, and damaged
 stored points; after a rerun the table equals a clean run's (numeric columns except
 timings). A small sweep: Betts' shuttle on 10 elements, four heat-rate limits in two chains
 on a local cluster of two workers."""

@@ -1,4 +1,4 @@
-"""Verification everywhere (issue 15, item 2): ``hgvmodel.solve`` re-propagates what it
+"""Verification everywhere: ``hgvmodel.solve`` re-propagates what it
 solves, studies and sweeps mark a converged solution that does not re-propagate within the
 tolerance (``verified`` column, warning), and ``hgv study`` / ``hgv sweep`` exit 1 for one
 unless ``--accept-unverified``."""
