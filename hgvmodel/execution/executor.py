@@ -34,7 +34,7 @@ early with what they did, are handed back, and then
 from __future__ import annotations
 
 import queue
-import time
+import threading
 import uuid
 import warnings
 from abc import ABC, abstractmethod
@@ -50,7 +50,8 @@ _SINK: ContextVar[Callable[[object], None] | None] = ContextVar("hgv_task_sink",
 #: The executor of the study or sweep running in this process (:func:`current`).
 _CURRENT: ContextVar[Executor | None] = ContextVar("hgv_executor", default=None)
 
-#: How often the Dask executor looks for finished tasks and signals [s].
+#: How often the Dask executor looks for signals while it waits [s] (a finished task or a
+#: published item wakes it at once).
 POLL_S = 0.02
 
 
@@ -318,6 +319,8 @@ class DaskExecutor(Executor):
         super().__init__()
         self.topic = f"hgv-progress-{self._token}"
         self._received: queue.SimpleQueue = queue.SimpleQueue()
+        #: set when a sent task finishes or an item arrives: the waiting thread looks at once
+        self._news = threading.Event()
         self._handles: dict[str, Handle] = {}
         self._handed: dict[str, set[int]] = {}  # task key -> numbers of the items handed on
         self._queued: list[Handle] = []  # submitted, not sent (nor run here) yet
@@ -331,7 +334,7 @@ class DaskExecutor(Executor):
 
     def _attach(self, client) -> None:
         self._client = client
-        client.subscribe_topic(self.topic, self._received.put)
+        client.subscribe_topic(self.topic, self._receive)
         self._description = {
             "executor": "dask",
             "scheduler": client.scheduler.address,
@@ -385,6 +388,10 @@ class DaskExecutor(Executor):
             self._send(handle)
             self._running.append(handle)
 
+    def _receive(self, event) -> None:
+        self._received.put(event)
+        self._news.set()
+
     def _send(self, handle: Handle) -> None:
         arguments = [self._future_of(a) if isinstance(a, Handle) else a for a in handle.args]
         channel = (self.topic, f"{self.topic}-stop")
@@ -397,6 +404,7 @@ class DaskExecutor(Executor):
             pure=False,
             priority=handle.priority,
         )
+        handle.future.add_done_callback(lambda _: self._news.set())
 
     def _future_of(self, handle: Handle):
         """The future of ``handle``'s result: its task's, or (a result made here) one that
@@ -482,8 +490,9 @@ class DaskExecutor(Executor):
                 for handle in waiting:
                     pending.remove(handle)
                     yield Completion(handle, cancelled=True)
-            if not finished:
-                time.sleep(POLL_S)
+            if not finished:  # until a task finishes or an item arrives (or a signal)
+                self._news.wait(POLL_S)
+                self._news.clear()
         self._hand_on_received()
 
     def _hand_on_received(self) -> None:
