@@ -130,3 +130,40 @@ def test_a_pool_gives_the_same_values_and_cancels_what_it_has_not_sent(client):
     completions = {c.handle.name: c for c in executor.completed([running, queued, after, taking])}
     assert completions["running"].ok and completions["independent"].value == 2
     assert completions["queued"].cancelled and completions["taking"].cancelled
+
+
+def _pieces(count: int) -> list[int]:
+    """Pieces of work; a SIGINT arrives during the second; stops when asked to."""
+    import signal
+
+    from hgvmodel.execution import stop_requested
+
+    done = []
+    for piece in range(count):
+        if piece == 1:
+            os.kill(os.getpid(), signal.SIGINT)
+        done.append(piece)
+        if stop_requested():
+            break
+    return done
+
+
+def test_a_signal_while_a_task_runs_here_lets_it_end_its_piece_then_the_run_stops():
+    """While the local cluster starts, the tasks run here inside the same deferred region as
+    the wait for the workers: a first signal lets the running task end its piece in flight
+    (it is asked to stop, as a worker's task is), the others are cancelled, and then
+    Interrupted is raised."""
+    from concurrent.futures import Future
+
+    from hgvmodel.errors import Interrupted
+    from hgvmodel.interrupts import handle_signals
+
+    executor = DaskExecutor(starting=Future(), workers=2, pool=True)  # never comes up
+    seen = []
+    with handle_signals():
+        first = executor.submit(_pieces, 5, key="first")
+        second = executor.submit(_pieces, 5, key="second")
+        with pytest.raises(Interrupted):
+            for completion in executor.completed([first, second], finish_running="a piece"):
+                seen.append((completion.handle.name, completion.value, completion.cancelled))
+    assert seen == [("first", [0, 1], False), ("second", None, True)]

@@ -266,15 +266,19 @@ class SerialExecutor(Executor):
 
 def run_here(handle: Handle) -> None:
     """Run ``handle``'s task in this process (its inputs done): what it publishes goes to its
-    ``on_publish`` at once; an error is kept as its result, an interrupt propagates."""
+    ``on_publish`` at once; an error is kept as its result, an interrupt propagates. A
+    signal noted by a deferred region of this process is its stop request
+    (:func:`stop_requested`), as the run's stop event is on a worker."""
     failed = next((a.error for a in handle.args if isinstance(a, Handle) and a.error), None)
     if failed is None:
         token = _SINK.set(handle.on_publish or _drop)
+        stop_token = _STOP.set(interrupts.requested)
         try:
             handle.value = handle.function(*(_value_of(a) for a in handle.args))
         except Exception as error:  # noqa: BLE001 -- handed back as the task's failure
             handle.error = error
         finally:
+            _STOP.reset(stop_token)
             _SINK.reset(token)
     else:
         handle.error = failed
@@ -435,27 +439,31 @@ class DaskExecutor(Executor):
 
     def completed(self, handles, *, finish_running=None):
         handles = list(handles)
-        yielded: set[str] = set()
-        for handle in self._run_while_starting():
-            if handle in handles:
-                yielded.add(handle.key)
-                yield self._completion_here(handle)
-        for handle in handles:
-            if handle.done and handle.future is None and handle.key not in yielded:  # ran here
-                yielded.add(handle.key)
-                yield self._completion_here(handle)
-        pending = [h for h in handles if h.key not in yielded]
+        pending: list[Handle] = []
+        # the tasks run here while the cluster starts are inside the region too: a first
+        # signal lets each end its piece in flight, as on the workers
         region = interrupts.deferred(finish_running) if finish_running else nullcontext()
         try:
             with region:
+                yielded: set[str] = set()
+                for handle in self._run_while_starting():
+                    if handle in handles:
+                        yielded.add(handle.key)
+                        yield self._completion_here(handle)
+                for handle in handles:
+                    if handle.done and handle.future is None and handle.key not in yielded:
+                        yielded.add(handle.key)  # it ran here
+                        yield self._completion_here(handle)
+                pending = [h for h in handles if h.key not in yielded]
                 yield from self._wait(pending)
         finally:  # an interrupt or an error here or in the caller: the rest is not wanted
             if pending:
                 self.cancel(pending)
 
     def _run_while_starting(self) -> Iterator[Handle]:
-        """Run here the waiting tasks whose inputs are ready, until the cluster is up."""
-        while self._queued and not self._ready():
+        """Run here the waiting tasks whose inputs are ready, until the cluster is up (or a
+        signal asks the run to stop)."""
+        while self._queued and not self._ready() and not interrupts.requested():
             ready = [h for h in self._queued if all(a.done for a in _handles_in(h.args))]
             if not ready:
                 return
@@ -472,7 +480,12 @@ class DaskExecutor(Executor):
     def _wait(self, pending: list[Handle]) -> Iterator[Completion]:
         stopping = False
         while pending:
-            self._dispatch()
+            if interrupts.requested() and not stopping:
+                stopping = True
+                yield from self._stop_waiting(pending)
+                continue
+            if not stopping:
+                self._dispatch()
             self._hand_on_received()
             finished = [h for h in pending if _finished(h)]
             for handle in finished:
@@ -481,19 +494,23 @@ class DaskExecutor(Executor):
                     yield self._completion_here(handle)
                 else:
                     yield self._completion(handle)
-            if interrupts.requested() and not stopping:
-                stopping = True
-                running = executing_keys(self.client)
-                waiting = [h for h in pending if h.future is None or h.key not in running]
-                self.cancel(waiting)
-                self._ask_to_stop()
-                for handle in waiting:
-                    pending.remove(handle)
-                    yield Completion(handle, cancelled=True)
             if not finished:  # until a task finishes or an item arrives (or a signal)
                 self._news.wait(POLL_S)
                 self._news.clear()
         self._hand_on_received()
+
+    def _stop_waiting(self, pending: list[Handle]) -> Iterator[Completion]:
+        """A first signal: the tasks of ``pending`` no worker runs are cancelled (handed back
+        as such), the running ones asked to stop after their piece in flight."""
+        up = self._client is not None
+        running = executing_keys(self.client) if up else set()
+        waiting = [h for h in pending if h.future is None or h.key not in running]
+        self.cancel(waiting)
+        if up:
+            self._ask_to_stop()
+        for handle in waiting:
+            pending.remove(handle)
+            yield Completion(handle, cancelled=True)
 
     def _hand_on_received(self) -> None:
         """Hand the items received on the topic so far to their tasks' ``on_publish``."""
