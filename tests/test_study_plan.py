@@ -6,31 +6,15 @@ from __future__ import annotations
 
 import pandas as pd
 import pytest
+from test_path_constraints import GUESS, UNCONSTRAINED
 
 from hgvmodel.constraints import HeatRateLimit
-from hgvmodel.continuation import Propagate, Solve
-from hgvmodel.physics.vehicle import HARV
-from hgvmodel.problem import BoundaryConditions, GlideProblem, Mesh
+from hgvmodel.continuation import Solve
+from hgvmodel.problem import Mesh
 from hgvmodel.study import Study, products, run_study
 from hgvmodel.study.plan import segments
 
-PROBLEM = GlideProblem(
-    vehicle=HARV,
-    objective="euclidean_range",
-    initial=BoundaryConditions(altitude=66e3),
-    final=BoundaryConditions(altitude=10e3, longitude=2.9274, latitude=0.1522),
-    mesh=Mesh(elements=15, collocation_points=3),
-)
-GUESS = Propagate(
-    name="guess",
-    vehicle=HARV,
-    stop_altitude_m=10e3,
-    shift_to_final={"longitude": 2.9274},
-    initial_state=dict(
-        altitude=66e3, longitude=0.0, latitude=0.1522, speed=7900.0, flight_path_angle=-0.001,
-        heading=0.0,
-    ),
-)  # fmt: skip
+PROBLEM = UNCONSTRAINED.with_changes(mesh=Mesh(elements=15, collocation_points=3))
 
 
 def _limit(model: str, maximum: float) -> dict:

@@ -317,7 +317,8 @@ class DaskExecutor(Executor):
     (this process has the stack imported, the cluster's workers are still importing it):
     the first steps of a study do not wait for the workers. From then on every task goes to
     the cluster, the results computed here sent along as its inputs. A task run here is run
-    as the serial executor runs it (its interrupts included)."""
+    as the serial executor runs it, inside the wait's deferred region: a first signal is its
+    stop request, as the run's stop event is on a worker."""
 
     def __init__(self, client=None, *, starting=None, workers: int = 1, pool=False) -> None:
         super().__init__()
@@ -379,13 +380,13 @@ class DaskExecutor(Executor):
                 self._send(handle)
             self._queued.clear()
             return
+        for handle in [h for h in self._queued if any(map(_cancelled, _handles_in(h.args)))]:
+            self._queued.remove(handle)  # as Dask cancels the tasks that take a cancelled one
+            handle.done, handle.error = True, TaskCancelled(handle.name)
         self._running = [h for h in self._running if not h.future.done()]
         free = self.workers - len(self._running)
         if free <= 0:
             return
-        for handle in [h for h in self._queued if any(map(_cancelled, _handles_in(h.args)))]:
-            self._queued.remove(handle)  # as Dask cancels the tasks that take a cancelled one
-            handle.done, handle.error = True, TaskCancelled(handle.name)
         startable = [h for h in self._queued if all(map(_finished, _handles_in(h.args)))]
         for handle in sorted(startable, key=lambda h: -h.priority)[:free]:
             self._queued.remove(handle)
@@ -420,15 +421,20 @@ class DaskExecutor(Executor):
             if handle.function is not None:  # a task's result, as a worker would send it
                 value = TaskOutput(value=handle.value, error=handle.error)
             # on every worker: the tasks that take it are not all sent to one of them
-            self._sent[handle.key] = self.client.scatter([value], broadcast=True, hash=False)[0]
+            self._sent[handle.key] = self._broadcast(value)
         return self._sent[handle.key]
+
+    def _broadcast(self, value):
+        """A future of ``value``, scattered to every worker (one future, whatever ``value``
+        is: ``scatter`` would split a list or a tuple into one future per item)."""
+        return self.client.scatter([value], broadcast=True, hash=False)[0]
 
     def share(self, value, *, key) -> Handle:
         handle = self._handle(key)
         if self._ready() and self._pool:
             # on every worker of the pool now: none has to fetch it from a worker whose
             # task holds the interpreter (which delays the transfer by up to a second)
-            handle.future = self.client.scatter([value], broadcast=True, hash=False)[0]
+            handle.future = self._broadcast(value)
         elif self._ready():
             # a task that returns the value, not scattered data: if the worker holding it
             # dies, the scheduler computes it again from the task, which it keeps
