@@ -162,9 +162,15 @@ def main(argv: list[str] | None = None) -> int:
 
 
 #: Sections of the results file that other scripts measure (benchmarks/fast_paths.py,
-#: first_guess.py, between_nodes.py): kept, from the first of their headings to the end of
-#: the file, when this script rewrites it.
-KEPT_SECTIONS = ("## Fast paths", "## First guesses", "## Path constraints between the nodes")
+#: first_guess.py, between_nodes.py, worker_environment.py, versus.py): kept, from the
+#: first of their headings to the end of the file, when this script rewrites it.
+KEPT_SECTIONS = (
+    "## Fast paths",
+    "## First guesses",
+    "## Path constraints between the nodes",
+    "## Local cluster settings",
+    "## The main job against another revision",
+)
 
 
 def kept_sections(path: Path) -> str:

@@ -83,8 +83,8 @@ def _pids(out: Path, names=NAMES) -> set[int]:
 
 def test_figures_and_the_report_draft_are_tasks_and_the_finish_sees_every_figure(tmp_path):
     result = _result()
-    kinds = [p.kind for p in products.product_list(result, tmp_path, figures=True)]
-    assert kinds == [products.DRAFT, *[products.PLAN] * len(NAMES)]  # the draft starts first
+    kinds = [p.kind for p in products.product_list(result, tmp_path, figures=True, workers=2)]
+    assert kinds == [products.DRAFT, *[products.PLAN] * 4]  # the draft first; two parts a worker
     with dask_client(None, 2) as client:  # a cluster that is up: every task goes there
         executor = DaskExecutor(client)
         products.write_products(result, tmp_path, figures=True, executor=executor)

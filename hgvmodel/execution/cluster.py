@@ -268,9 +268,28 @@ def _start_method(preload: tuple[str, ...]) -> Iterator[None]:
         yield
 
 
-#: ``distributed`` settings of the local cluster: no statistical profiling of the tasks (its
-#: thread samples every worker's stacks every 10 ms, for a dashboard nobody looks at here).
-LOCAL_SETTINGS = {"distributed.worker.profile.enabled": False}
+#: ``distributed`` settings of the local cluster (``benchmarks/worker_environment.py``
+#: measures them):
+#:
+#: - no statistical profiling of the tasks (its thread samples every worker's stacks every
+#:   10 ms, for a dashboard nobody looks at here);
+#: - glibc's heap trimming left as glibc has it: the nanny's default ``MALLOC_TRIM_THRESHOLD_``
+#:   of 64 KiB hands memory back to the system at nearly every large ``free``, and MUMPS frees
+#:   and takes back its workspaces at every IPOPT iteration (a Shuttle solve took 16 % longer,
+#:   with six times the system time);
+#: - the event loops' health checks (``tick``, 20 ms) and resource sampling (system monitor,
+#:   500 ms; memory monitor, 100 ms) at 1 s, 5 s and 1 s: idle, the run's process and two
+#:   workers took 1.7 CPU seconds in 10 s with the defaults, 0.2 with these. Memory limits
+#:   are still enforced.
+#:
+#: A cluster the user starts (``--scheduler``) keeps its own settings.
+LOCAL_SETTINGS = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 @contextmanager

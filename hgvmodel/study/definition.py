@@ -56,7 +56,7 @@ class Study:
     """A named sequence of continuation steps with its own figures and report.
 
     ``figures(result, folder)`` (draws every figure) or ``figure_plan(result, folder)`` (the
-    figures as a :data:`FigurePlan`, each drawn as a task of its own, a figure that cannot
+    figures as a :data:`FigurePlan`, drawn by tasks of their own, a figure that cannot
     be drawn from what is there -- ``KeyError``, ``ValueError`` -- skipped with a warning),
     and ``report(result, folder)`` (or a :class:`TwoPartReport`) are optional study-specific
     writers called after the steps run; a plain ``report`` is called once every figure is

@@ -2,7 +2,9 @@
 
 The tasks, the longest first: the study's ``figures`` function (one task, when the study
 has no figure plan), the draft of a :class:`~hgvmodel.study.definition.TwoPartReport`, then
-the study's :data:`~hgvmodel.study.definition.FigurePlan`, one task per entry. The
+the study's :data:`~hgvmodel.study.definition.FigurePlan` in parts, two per worker (entry
+``i`` in part ``i % parts``: the plan's long entries, usually its first, spread over them),
+each part asking the study for its plan once. The
 verification figures (one task per step, taking only that step's trajectories) need no
 analysis: a study submits them before its analyses, at a priority below every other task
 (:func:`submit_verification`). Each task draws into a
@@ -37,11 +39,17 @@ FIGURES, PLAN, DRAFT, VERIFICATION = "figures", "plan", "draft", "verification"
 
 @dataclass(frozen=True)
 class Product:
-    """One drawing task: its kind, its name, and for a plan entry its position in the plan."""
+    """One drawing task: its kind, its name, and for a part of the figure plan its entries'
+    ``(position in the plan, name)``."""
 
     kind: str
     name: str
-    position: int = -1
+    entries: tuple[tuple[int, str], ...] = ()
+
+
+#: Parts of the figure plan per worker: enough that a worker finishing early takes another,
+#: few enough that the study's plan is made only a few times.
+PLAN_PARTS_PER_WORKER = 2
 
 
 def write_products(
@@ -60,18 +68,17 @@ def write_products(
     started = time.perf_counter()
     executor = executor or SerialExecutor()
     study = result.study
-    products = product_list(result, out, figures=figures)
+    products = product_list(result, out, figures=figures, workers=executor.workers)
     done = executor.values(_submitted(result, products, executor, dict(verification or {})))
-    drafts = []
-    for product, (value, files, skipped) in zip(products, done, strict=True):
+    drafts, skipped = [], []
+    for product, (value, files, passed) in zip(products, done, strict=True):
         for relative, data in files.items():
             atomic_write_bytes(out / relative, data)
-        if skipped is not None:
-            warnings.warn(
-                f"{study.name} report: figure {product.name} skipped: {skipped}", stacklevel=2
-            )
+        skipped += passed
         if product.kind == DRAFT:
             drafts.append(value)
+    for _, name, why in sorted(skipped):  # in the plan's order
+        warnings.warn(f"{study.name} report: figure {name} skipped: {why}", stacklevel=2)
     if isinstance(study.report, TwoPartReport):
         study.report.finish(drafts[0], out)
     elif study.report is not None:
@@ -135,7 +142,7 @@ def draw_verification_files(trajectory, propagated, relative: str, title: str) -
 
     def draw(folder: Path):
         draw_verification(trajectory, propagated, folder / relative, title)
-        return None, None
+        return None, []
 
     return _drawn(draw)
 
@@ -146,8 +153,11 @@ def load_matplotlib() -> None:
     import matplotlib.figure  # noqa: F401
 
 
-def product_list(result: StudyResult, out: Path, *, figures: bool) -> list[Product]:
-    """The drawing tasks of :func:`write_products`, the longest first (module docstring)."""
+def product_list(
+    result: StudyResult, out: Path, *, figures: bool, workers: int = 1
+) -> list[Product]:
+    """The drawing tasks of :func:`write_products` on ``workers`` workers, the longest first
+    (module docstring)."""
     study = result.study
     products: list[Product] = []
     if figures and study.figures is not None:
@@ -160,19 +170,25 @@ def product_list(result: StudyResult, out: Path, *, figures: bool) -> list[Produ
         if outcome.name in result.verifications and _verification_title(study, outcome):
             products.append(Product(VERIFICATION, outcome.name))
     if study.figure_plan is not None:
-        plan = study.figure_plan(result, out / "figures")
-        products.extend(Product(PLAN, name, i) for i, (name, _) in enumerate(plan))
+        entries = [
+            (i, name) for i, (name, _) in enumerate(study.figure_plan(result, out / "figures"))
+        ]
+        parts = min(len(entries), PLAN_PARTS_PER_WORKER * max(1, workers))
+        for part in range(parts):
+            name = f"figure plan, part {part + 1} of {parts}"
+            products.append(Product(PLAN, name, tuple(entries[part::parts])))
     return products
 
 
-def draw_product(result: StudyResult, product: Product) -> tuple[object, dict, str | None]:
+def draw_product(result: StudyResult, product: Product) -> tuple[object, dict, list]:
     """Where the task runs: ``(value, {path relative to OUT: bytes} of the files written,
-    why it was skipped or None)`` of ``product``, drawn into a scratch folder."""
+    [(position, name, why) of each plan entry skipped]`` of ``product``, drawn into a
+    scratch folder."""
     value, files, skipped = _drawn(partial(_draw, result, product))
     return (None if product.kind != DRAFT else value), files, skipped
 
 
-def _drawn(draw: Callable[[Path], tuple[object, str | None]]) -> tuple[object, dict, str | None]:
+def _drawn(draw: Callable[[Path], tuple[object, list]]) -> tuple[object, dict, list]:
     """``draw(folder)`` into a scratch folder: ``(its value, {path: bytes}, skipped)``."""
     with tempfile.TemporaryDirectory(prefix="hgv-products-") as scratch:
         folder = Path(scratch)
@@ -185,23 +201,27 @@ def _drawn(draw: Callable[[Path], tuple[object, str | None]]) -> tuple[object, d
     return value, files, skipped
 
 
-def _draw(result: StudyResult, product: Product, out: Path) -> tuple[object, str | None]:
+def _draw(result: StudyResult, product: Product, out: Path) -> tuple[object, list]:
     study = result.study
     if product.kind == FIGURES:
-        return study.figures(result, out / "figures"), None
+        return study.figures(result, out / "figures"), []
     if product.kind == DRAFT:
-        return study.report.draft(result, out), None
+        return study.report.draft(result, out), []
     (out / "figures").mkdir(parents=True, exist_ok=True)
-    name, draw = study.figure_plan(result, out / "figures")[product.position]
-    if name != product.name:
-        raise RuntimeError(
-            f"figure plan entry {product.position} is {name!r} here, not "
-            f"{product.name!r}: the study's figure_plan must be deterministic"
-        )
-    try:
-        return draw(), None
-    except (KeyError, ValueError) as error:
-        return None, str(error)
+    plan = study.figure_plan(result, out / "figures")
+    skipped = []
+    for position, expected in product.entries:
+        name, draw = plan[position]
+        if name != expected:
+            raise RuntimeError(
+                f"figure plan entry {position} is {name!r} here, not "
+                f"{expected!r}: the study's figure_plan must be deterministic"
+            )
+        try:
+            draw()
+        except (KeyError, ValueError) as error:
+            skipped.append((position, name, str(error)))
+    return None, skipped
 
 
 def draw_figure_plan(plan: FigurePlan, what: str) -> list[Path]:

@@ -51,7 +51,14 @@ from hgvmodel.study.outputs import (
 )
 from hgvmodel.study.plan import segments
 from hgvmodel.study.products import submit_verification, write_products
-from hgvmodel.study.tasks import SegmentTask, environment_key, finish_steps, run_segment
+from hgvmodel.study.tasks import (
+    SegmentResult,
+    SegmentTask,
+    environment_key,
+    finish_steps,
+    run_finished_segment,
+    run_segment,
+)
 from hgvmodel.validation import (
     require_bool,
     require_callable,
@@ -183,14 +190,18 @@ def _solve_steps(
     positions: dict[str, int],
     progress: Callable[[str], None] | None,
 ) -> tuple[list[StepOutcome], dict[str, str | None], dict[str, tuple]]:
-    """Run the steps as tasks, a segment each (:mod:`~.plan`), each segment's steps
-    post-processed by a task of its own: ``(outcomes in step order, store keys, {step:
-    (verification, table, files)})``. Every document a segment stores is written to ``store``
-    as it arrives; a task that raised is raised here, once what it stored is written."""
+    """Run the steps as tasks, a segment each (:mod:`~.plan`), a segment's steps
+    post-processed by a task of their own when other segments start from its outcomes (they
+    need not wait for it), else in the segment's task: ``(outcomes in step order, store
+    keys, {step: (verification, table, files)})``. Every document a segment stores is
+    written to ``store`` as it arrives; a task that raised is raised here, once what it
+    stored is written."""
     received = partial(_received, store, progress)
     environment = environment_key() if isinstance(executor, DaskExecutor) else None
+    plan = segments(list(selected))
+    seeding = {segment.parent for segment in plan}
     jobs, segment_handles = [], {}
-    for segment in segments(list(selected)):
+    for segment in plan:
         task = SegmentTask(
             steps=segment.steps,
             seed=segment.seed,
@@ -202,18 +213,17 @@ def _solve_steps(
         )
         parent = segment_handles.get(segment.parent)
         key = f"{study.name}-segment-{segment.number}"
+        finish = (store is not None, study.verify_criterion)
+        if segment.number not in seeding:  # no task waits for its outcomes: one task
+            job = executor.submit(
+                run_finished_segment, task, parent, *finish, key=key, on_publish=received
+            )
+            jobs.append(job)
+            continue
         handle = executor.submit(run_segment, task, parent, key=key, on_publish=received)
         segment_handles[segment.number] = handle
         jobs.append(handle)
-        jobs.append(
-            executor.submit(
-                finish_steps,
-                handle,
-                store is not None,
-                study.verify_criterion,
-                key=f"{key}-check",
-            )
-        )
+        jobs.append(executor.submit(finish_steps, handle, *finish, key=f"{key}-check"))
     values = {}
     for completion in executor.completed(jobs, finish_running="the step in flight"):
         if completion.error is not None:
@@ -226,7 +236,10 @@ def _solve_steps(
     outcomes, keys, finished = {}, {}, {}
     for handle in jobs:
         value = values[handle.key]
-        if handle in segment_handles.values():
+        if isinstance(value, tuple):  # run_finished_segment's
+            value, checks = value
+            finished.update(checks)
+        if isinstance(value, SegmentResult):
             outcomes.update(value.outcomes)
             keys.update(value.keys)
         else:

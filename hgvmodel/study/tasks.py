@@ -7,7 +7,8 @@ task that holds it); its step store is a :class:`~hgvmodel.continuation.store.Do
 holding the stored documents the caller sent, so a stored step whose key matches is loaded,
 and each new document is published for the caller to write. :func:`finish_steps` is the
 post-processing of a segment's steps: each solved step's re-propagation check and every
-step's trajectory table (and its CSV, when the run writes tables).
+step's trajectory table (and its CSV, when the run writes tables); :func:`run_finished_segment`
+does both in one task, for a segment that seeds no other.
 """
 
 from __future__ import annotations
@@ -80,6 +81,17 @@ def run_segment(task: SegmentTask, parent: SegmentResult | None) -> SegmentResul
         outcomes={o.name: replace(o, model=None) for o in manager.outcomes if o.name in names},
         keys={name: manager.keys[name] for name in names if name in manager.keys},
     )
+
+
+def run_finished_segment(
+    task: SegmentTask, parent: SegmentResult | None, encode: bool, criterion: str = "global"
+) -> tuple[SegmentResult, dict[str, Finished]]:
+    """:func:`run_segment`, then :func:`finish_steps` of its steps in the same task: for a
+    segment that seeds no other, whose outcomes no other task waits for. (A separate task
+    would wait for whichever worker holds the segment's outcomes, or fetch them from it
+    while its task holds the interpreter.)"""
+    segment = run_segment(task, parent)
+    return segment, finish_steps(segment, encode, criterion)
 
 
 def environment_key() -> str:
