@@ -8,7 +8,9 @@ and of ``REV``, as whole processes, interleaved.
 its own dependencies, entry points and cyipopt build (about 1.5 min), so that a revision
 whose plugins or studies take another API than this tree's runs as it did. Each round runs
 the two in turn (the order alternating), so that the machine's drift hits both alike. Prints
-every run (wall, CPU), the medians and their ratio, and whether the two runs' tables are
+every run (wall; CPU of the process and of the children it waited for: not of the workers of
+a local Dask cluster, which their forkserver waits for, so compare CPU only between runs of
+the same executor), the medians and their ratio, and whether the two runs' tables are
 equal.
 
 A script of its own (not an item of ``run.py``): it needs a second tree, and its answer is a
@@ -99,7 +101,7 @@ def main() -> None:
                     times[name].append(run["total_s"])
                     outs[name] = out
                     wall, cpu = run["total_s"], run["cpu_s"]
-                    print(f"round {number}: {name:>12}  {wall:6.1f} s (CPU {cpu:.1f} s)")
+                    print(f"round {number}: {name:>12}  {wall:6.1f} s (CPU waited for {cpu:.1f} s)")
         finally:
             subprocess.run(
                 ["git", "-C", str(ROOT), "worktree", "remove", "--force", str(folder / "tree")],
