@@ -177,7 +177,7 @@ def _scratch_solve(prefix: str, options) -> tuple[dict, str] | None:
 
         with tempfile.TemporaryDirectory(prefix=prefix) as folder:
             output = Path(folder) / "ipopt.out"
-            problem = _new_problem(cyipopt)
+            problem = one_variable_problem(cyipopt)
             quiet = (("print_level", 0), ("sb", "yes"), ("output_file", str(output)))
             for key, value in (*quiet, *options):
                 problem.add_option(key, value)
@@ -206,10 +206,10 @@ def _ipopt_version() -> str:
 def _scratch_problem():
     """A cyipopt problem only ever given options (never solved); None without cyipopt."""
     cyipopt = _cyipopt()
-    return None if cyipopt is None else _new_problem(cyipopt)
+    return None if cyipopt is None else one_variable_problem(cyipopt)
 
 
-def _new_problem(cyipopt):
+def one_variable_problem(cyipopt):
     """A one-variable NLP: ``min (x - 1)^2`` on ``[-1, 3]``."""
     import numpy as np
 

@@ -187,15 +187,8 @@ def _build(ipopt_library: str | None) -> str:
 #: and its version ("running with linear solver MUMPS 5.8.2."), written to a file, not stdout.
 _PROBE = """
 import sys, numpy as np, cyipopt
-class P:
-    objective = staticmethod(lambda x: float((x[0] - 1) ** 2))
-    gradient = staticmethod(lambda x: 2 * (x - 1))
-    constraints = staticmethod(lambda x: np.zeros(0))
-    jacobian = staticmethod(lambda x: np.zeros(0))
-    jacobianstructure = staticmethod(lambda: (np.zeros(0, int), np.zeros(0, int)))
-    hessian = staticmethod(lambda x, lagrange, factor: np.array([2.0 * factor]))
-    hessianstructure = staticmethod(lambda: (np.array([0]), np.array([0])))
-problem = cyipopt.Problem(n=1, m=0, problem_obj=P(), lb=[-1.0], ub=[3.0], cl=[], cu=[])
+from hgvmodel.solver.option_check import one_variable_problem
+problem = one_variable_problem(cyipopt)
 for key, value in (("print_level", 0), ("sb", "yes"), ("output_file", sys.argv[1]),
                    ("file_print_level", 5), ("linear_solver", "mumps")):
     problem.add_option(key, value)
