@@ -147,16 +147,7 @@ def resolve(sweep: Sweep, plan: BasePlan, out: Path | None, *, fresh: bool, prog
     """Run (or load) the base steps when their solution is needed; the resolved base."""
     needs_solution = sweep.start == "base" or plan.static_problem is None
     if not needs_solution:
-        problem = with_constraints(plan.static_problem, sweep.path_constraints)
-        return Base(
-            problem,
-            None,
-            "",
-            plan.points_solver,
-            plan.summary_columns,
-            labels=plan.labels,
-            first_guess=plan.first_guess,
-        )
+        return _base(plan, with_constraints(plan.static_problem, sweep.path_constraints))
     store = StepStore(Path(out) / "base", fresh=fresh) if out is not None else None
     manager = ContinuationManager(solver=plan.solver, progress=progress, store=store)
     manager.run(list(plan.steps))
@@ -164,16 +155,23 @@ def resolve(sweep: Sweep, plan: BasePlan, out: Path | None, *, fresh: bool, prog
     problem = with_constraints(target.problem, sweep.path_constraints)
     solved = any(not outcome.resumed for outcome in manager.outcomes)
     if sweep.start == "cold":
-        return Base(
-            problem,
-            None,
-            "",
-            plan.points_solver,
-            plan.summary_columns,
-            solved,
-            plan.labels,
-            plan.first_guess,
-        )
+        return _base(plan, problem, solved=solved)
     seed = replace(target, model=None)
-    key = manager.keys[plan.target]
-    return Base(problem, seed, key, plan.points_solver, plan.summary_columns, solved, plan.labels)
+    return _base(plan, problem, seed, manager.keys[plan.target], solved)
+
+
+def _base(
+    plan: BasePlan, problem: GlideProblem, seed=None, seed_key: str = "", solved: bool = False
+) -> Base:
+    """The :class:`Base` of ``plan`` with ``problem`` and, unless the points start cold,
+    ``seed`` and its store key (a seeded point never uses the first guess)."""
+    return Base(
+        problem,
+        seed,
+        seed_key,
+        plan.points_solver,
+        plan.summary_columns,
+        solved,
+        plan.labels,
+        plan.first_guess,
+    )
