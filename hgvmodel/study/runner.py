@@ -52,7 +52,6 @@ from hgvmodel.study.outputs import (
 from hgvmodel.study.plan import segments
 from hgvmodel.study.products import submit_verification, write_products
 from hgvmodel.study.tasks import (
-    SegmentResult,
     SegmentTask,
     environment_key,
     finish_steps,
@@ -200,6 +199,7 @@ def _solve_steps(
     environment = environment_key() if isinstance(executor, DaskExecutor) else None
     plan = segments(list(selected))
     seeding = {segment.parent for segment in plan}
+    finish = (store is not None, study.verify_criterion)
     jobs, segment_handles = [], {}
     for segment in plan:
         task = SegmentTask(
@@ -213,7 +213,6 @@ def _solve_steps(
         )
         parent = segment_handles.get(segment.parent)
         key = f"{study.name}-segment-{segment.number}"
-        finish = (store is not None, study.verify_criterion)
         if segment.number not in seeding:  # no task waits for its outcomes: one task
             job = executor.submit(
                 run_finished_segment, task, parent, *finish, key=key, on_publish=received
@@ -236,14 +235,14 @@ def _solve_steps(
     outcomes, keys, finished = {}, {}, {}
     for handle in jobs:
         value = values[handle.key]
-        if isinstance(value, tuple):  # run_finished_segment's
+        if handle.function is finish_steps:
+            finished.update(value)
+            continue
+        if handle.function is run_finished_segment:
             value, checks = value
             finished.update(checks)
-        if isinstance(value, SegmentResult):
-            outcomes.update(value.outcomes)
-            keys.update(value.keys)
-        else:
-            finished.update(value)
+        outcomes.update(value.outcomes)
+        keys.update(value.keys)
     return [outcomes[step.name] for step in selected], keys, finished
 
 
