@@ -131,7 +131,24 @@ def _unverified_exit(unverified: str, accepted: bool, what: str) -> int:
     return 1
 
 
+def _start_local_workers(scheduler, workers) -> None:
+    """When the run will start a local cluster, start the process its workers are forked
+    from now, before the study is built (:func:`~hgvmodel.execution.cluster.
+    start_worker_forkserver`): it imports the stack on another core meanwhile. Bad
+    arguments are left for the run to report."""
+    from hgvmodel.errors import InputError
+    from hgvmodel.execution.cluster import local_cluster_size, start_worker_forkserver
+    from hgvmodel.study.runner import WORKER_MODULES
+
+    try:
+        if local_cluster_size(scheduler, workers) is not None:
+            start_worker_forkserver(WORKER_MODULES)
+    except InputError:
+        return
+
+
 def _study(arguments) -> int:
+    _start_local_workers(arguments.scheduler, arguments.workers)
     from hgvmodel import registry
     from hgvmodel.errors import InputError
     from hgvmodel.study import run_study

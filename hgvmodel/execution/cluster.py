@@ -39,8 +39,9 @@ from hgvmodel.validation import require_int
 CONNECT_TIMEOUT_S = 3.0
 #: Most local worker processes per CPU (``os.cpu_count()``): :func:`max_local_workers`.
 WORKERS_PER_CPU = 4
-#: The ``distributed`` versions whose worker start-up :func:`_forkserver_preload` was
-#: written for (``get_mp_context`` and the multiprocessing-method setting), inclusive.
+#: The ``distributed`` versions whose worker start-up :func:`_start_method` and
+#: :func:`start_worker_forkserver` were written for (``get_mp_context``, the
+#: multiprocessing-method setting, the nannies' ``pre-spawn-environ``), inclusive.
 PRELOAD_DISTRIBUTED = ("2024.1.0", "2026.11.0")
 
 
@@ -58,6 +59,15 @@ def max_local_workers() -> int:
     worker is a process of its own holding the modelling stack (some 200 MB), and no more of
     them compute at once than there are cores: hundreds would only exhaust the memory."""
     return WORKERS_PER_CPU * (os.cpu_count() or 1)
+
+
+def local_cluster_size(scheduler, workers: int | None) -> int | None:
+    """The number of workers of the local cluster that :func:`executor_for` with these
+    arguments starts; None when it starts none (a scheduler's workers, or serial). Checks
+    the arguments first (:func:`check_cluster_arguments`)."""
+    check_cluster_arguments(scheduler, workers)
+    count = usable_cpus() if workers is None else workers
+    return count if scheduler is None and count > 1 else None
 
 
 def check_cluster_arguments(scheduler, workers: int | None) -> None:
@@ -87,14 +97,14 @@ def executor_for(
     """The executor of a run (module docstring), also :func:`~.executor.current` inside the
     block. ``workers=None`` without a scheduler: one worker per usable CPU (serial on one).
     ``preload``: modules a local cluster's workers import before they start."""
-    check_cluster_arguments(scheduler, workers)
-    count = usable_cpus() if workers is None else workers
-    if scheduler is None and count == 1:
+    count = local_cluster_size(scheduler, workers)
+    if scheduler is None and count is None:
         with using(SerialExecutor()) as executor:
             yield executor
         return
     with ExitStack() as stack:
-        if scheduler is None:  # started in the background; the first tasks run here meanwhile
+        if count is not None:  # started in the background; the first tasks run here meanwhile
+            start_worker_forkserver(preload)  # (running already, if the caller started it)
             starting = stack.enter_context(_starting_cluster(count, preload))
             executor = DaskExecutor(starting=starting, workers=count, pool=True)
         else:
@@ -226,18 +236,20 @@ def ignore_interrupts():
 
 
 def preload_enabled() -> tuple[bool, str]:
-    """Whether local workers are forked from a preloaded process, and why (not)."""
+    """Whether local workers are forked from a preloaded process, and why (not). Asks the
+    installed package's metadata, without importing ``distributed``."""
     if os.environ.get("HGV_WORKER_PRELOAD", "1") == "0":
         return False, "HGV_WORKER_PRELOAD=0"
-    import distributed
-    import distributed.utils
+    from importlib.metadata import PackageNotFoundError, version
 
+    try:
+        installed = version("distributed")
+    except PackageNotFoundError:
+        return False, "distributed is not installed"
     low, high = PRELOAD_DISTRIBUTED
-    if not _version_within(distributed.__version__, low, high):
-        return False, f"distributed {distributed.__version__} is outside {low}..{high}"
-    if not hasattr(distributed.utils, "get_mp_context"):
-        return False, "distributed.utils.get_mp_context is missing"
-    return True, f"forkserver (distributed {distributed.__version__})"
+    if not _version_within(installed, low, high):
+        return False, f"distributed {installed} is outside {low}..{high}"
+    return True, f"forkserver (distributed {installed})"
 
 
 def _version_within(version: str, low: str, high: str) -> bool:
@@ -251,6 +263,38 @@ def _version_within(version: str, low: str, high: str) -> bool:
     return parts(low) <= parts(version) <= parts(high)
 
 
+def start_worker_forkserver(preload: tuple[str, ...]) -> bool:
+    """Start, now, the process that a local cluster's workers will be forked from (when
+    :func:`preload_enabled`): it imports ``preload`` and the stack while this process goes
+    on (building the study, running its first steps), instead of from when the cluster's
+    first nanny asks for a worker. Its environment is this process's with
+    :data:`WORKER_ENVIRONMENT`, which the nannies would give it; a cluster started later in
+    this process forks its workers from it (multiprocessing keeps one forkserver per
+    process). Returns whether it was started (or was running already)."""
+    enabled, _ = preload_enabled()
+    if not enabled or not preload:
+        return False
+    import multiprocessing
+    import multiprocessing.forkserver
+
+    multiprocessing.get_context("forkserver").set_forkserver_preload(_preload_list(preload))
+    saved = {name: os.environ.get(name) for name in WORKER_ENVIRONMENT}
+    os.environ.update(WORKER_ENVIRONMENT)
+    try:
+        multiprocessing.forkserver.ensure_running()
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+    return True
+
+
+def _preload_list(preload: tuple[str, ...]) -> list[str]:
+    return ["hgvmodel.execution.forkserver", "distributed", *preload]
+
+
 @contextmanager
 def _start_method(preload: tuple[str, ...]) -> Iterator[None]:
     """Inside, ``distributed`` starts worker processes from a forkserver that imported
@@ -262,29 +306,41 @@ def _start_method(preload: tuple[str, ...]) -> Iterator[None]:
     import dask
     import distributed.utils
 
+    if not hasattr(distributed.utils, "get_mp_context"):
+        yield
+        return
     with dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"}):
         context = distributed.utils.get_mp_context()  # sets distributed's own preload list
-        context.set_forkserver_preload(["hgvmodel.execution.forkserver", "distributed", *preload])
+        context.set_forkserver_preload(_preload_list(preload))
         yield
 
 
+#: The environment variables a local cluster's worker processes get beyond this process's
+#: own: one thread for each numerical library (every worker is single-threaded), as
+#: ``distributed``'s own default ``pre-spawn-environ`` has it. Given to the nannies
+#: (:data:`LOCAL_SETTINGS`) and to a forkserver started ahead of them
+#: (:func:`start_worker_forkserver`).
+WORKER_ENVIRONMENT = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+
+
 #: ``distributed`` settings of the local cluster (``benchmarks/worker_environment.py``
-#: measures them):
+#: measures them; its numbers are in ``benchmarks/results.md``):
 #:
 #: - no statistical profiling of the tasks (its thread samples every worker's stacks every
 #:   10 ms, for a dashboard nobody looks at here);
+#: - the workers' threading settings (:data:`WORKER_ENVIRONMENT`);
 #: - glibc's heap trimming left as glibc has it: the nanny's default ``MALLOC_TRIM_THRESHOLD_``
 #:   of 64 KiB hands memory back to the system at nearly every large ``free``, and MUMPS frees
-#:   and takes back its workspaces at every IPOPT iteration (a Shuttle solve took 16 % longer,
-#:   with six times the system time);
+#:   and takes back its workspaces at every IPOPT iteration, so every solve pays system time
+#:   for it;
 #: - the event loops' health checks (``tick``, 20 ms) and resource sampling (system monitor,
-#:   500 ms; memory monitor, 100 ms) at 1 s, 5 s and 1 s: idle, the run's process and two
-#:   workers took 1.7 CPU seconds in 10 s with the defaults, 0.2 with these. Memory limits
-#:   are still enforced.
+#:   500 ms; memory monitor, 100 ms) at 1 s, 5 s and 1 s, which takes most of the CPU an idle
+#:   cluster uses. Memory limits are still enforced.
 #:
 #: A cluster the user starts (``--scheduler``) keeps its own settings.
 LOCAL_SETTINGS = {
     "distributed.worker.profile.enabled": False,
+    **{f"distributed.nanny.pre-spawn-environ.{k}": v for k, v in WORKER_ENVIRONMENT.items()},
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.system-monitor.interval": "5s",
