@@ -10,6 +10,7 @@ from test_path_constraints import GUESS, UNCONSTRAINED
 
 from hgvmodel.constraints import HeatRateLimit
 from hgvmodel.continuation import Solve
+from hgvmodel.continuation.store import folder_name
 from hgvmodel.problem import Mesh
 from hgvmodel.study import Study, products, run_study
 from hgvmodel.study.plan import segments
@@ -112,3 +113,38 @@ def test_a_study_naming_its_verification_figures_gets_only_those(tmp_path):
     assert kinds == [(products.VERIFICATION, "chapman 1")]
     drawn = sorted(p.name for p in (tmp_path / "run" / "figures" / "verification").iterdir())
     assert drawn == ["02_chapman_1.png"]
+
+
+@pytest.mark.solver
+def test_each_step_is_checked_and_drawn_as_soon_as_it_is_recorded(tmp_path, monkeypatch):
+    # serially, in the order the tasks are submitted and run: a seeding segment's steps get
+    # their post-processing tasks (and figures) while it runs, before its children run; the
+    # figures of a segment that seeds none are submitted as it completes
+    from hgvmodel.execution import SerialExecutor
+    from hgvmodel.execution import executor as execution
+
+    events = []
+    run_here, submit = execution.run_here, SerialExecutor.submit
+
+    def running(handle):
+        events.append(("run", handle.name))
+        run_here(handle)
+
+    def submitting(self, function, *args, key, **options):
+        events.append(("submit", key))
+        return submit(self, function, *args, key=key, **options)
+
+    monkeypatch.setattr(execution, "run_here", running)
+    monkeypatch.setattr(SerialExecutor, "submit", submitting)
+    study = Study(name="order", description="two limit chains", steps=tuple(_steps()))
+    result = run_study(study, tmp_path / "run", progress=None)
+    assert result.succeeded
+    at = {event: position for position, event in enumerate(events)}
+    assert at[("run", "order-segment-0")] < at[("submit", "order-check-1")]  # "free"
+    assert at[("submit", "order-check-1")] < at[("run", "order-segment-1")]
+    assert at[("submit", "order-verification-1")] < at[("run", "order-segment-1")]
+    assert at[("run", "order-segment-1")] < at[("submit", "order-verification-2")]
+    assert at[("submit", "order-verification-2")] < at[("run", "order-segment-2")]
+    assert ("submit", "order-segment-0-check") not in at  # no check of the whole segment
+    drawn = sorted(p.name for p in (tmp_path / "run" / "figures" / "verification").iterdir())
+    assert drawn == sorted(f"{folder_name(o.index, o.name)}.png" for o in result.outcomes[1:])

@@ -6,8 +6,8 @@ the study's :data:`~hgvmodel.study.definition.FigurePlan` in parts, two per work
 ``i`` in part ``i % parts``: the plan's long entries, usually its first, spread over them),
 each part asking the study for its plan once. The
 verification figures (one task per step, taking only that step's trajectories) need no
-analysis: a study submits them before its analyses, at a priority below every other task
-(:func:`submit_verification`). Each task draws into a
+analysis: a study submits each as soon as its step is checked, at a priority below every
+other task (:func:`submit_verification_figure`). Each task draws into a
 scratch folder of its own where it runs and returns the files it wrote; this process writes
 them under ``OUT`` (atomically), so a worker needs no disk shared with it. Then, in this
 process, what needs every figure on disk: the report's ``finish`` (or a plain ``report``,
@@ -32,6 +32,7 @@ from hgvmodel.continuation.store import folder_name
 from hgvmodel.execution import Executor, Handle, SerialExecutor
 from hgvmodel.storage import atomic_write_bytes
 from hgvmodel.study.definition import FigurePlan, StudyResult, TwoPartReport
+from hgvmodel.study.tasks import has_verification
 
 #: Kinds of task: what it draws.
 FIGURES, PLAN, DRAFT, VERIFICATION = "figures", "plan", "draft", "verification"
@@ -94,7 +95,7 @@ def _submitted(
     for i, product in enumerate(products):
         if product.kind == VERIFICATION:
             if product.name not in verification:
-                verification.update(submit_verification(result, executor, [product.name]))
+                verification.update(submit_verification(result, executor, verification))
             handles.append(verification[product.name])
             continue
         if shared is None:
@@ -105,43 +106,63 @@ def _submitted(
 
 
 def submit_verification(
-    result: StudyResult, executor: Executor, names: list[str] | None = None
+    result: StudyResult, executor: Executor, submitted: dict[str, Handle] | None = None
 ) -> dict[str, Handle]:
-    """``{step: task}`` of the verification figures of ``names`` (default: every step that
-    has one), submitted now below every other task in priority: started before the analyses,
-    they take a worker only when no other task is waiting for it. Each task takes only its
-    step's trajectory and re-propagation."""
-    study = result.study
-    handles = {}
+    """``{step: task}`` of the verification figures of every step that has one, those in
+    ``submitted`` (made as the steps were checked: :func:`submit_verification_figure`) taken
+    as they are."""
+    handles = dict(submitted or {})
     for outcome in result.outcomes:
-        if names is not None and outcome.name not in names:
+        if outcome.name in handles or outcome.name not in result.verifications:
             continue
-        title = _verification_title(study, outcome)
-        if outcome.name not in result.verifications or title is None:
-            continue
-        check = result.verifications[outcome.name]
-        relative = f"figures/verification/{folder_name(outcome.index, outcome.name)}.png"
-        handles[outcome.name] = executor.submit(
-            draw_verification_files,
-            outcome.trajectory,
-            check.propagated,
-            relative,
-            title,
-            key=f"{study.name}-verification-{outcome.index}",
-            priority=LOW_PRIORITY,
-        )
+        check = (result.verifications[outcome.name], None, None)
+        handle = submit_verification_figure(result.study, outcome, check, executor)
+        if handle is not None:
+            handles[outcome.name] = handle
     return handles
+
+
+def submit_verification_figure(
+    study, outcome, post_processing, executor: Executor
+) -> Handle | None:
+    """The task of ``outcome``'s verification figure, submitted now below every other task
+    in priority: it takes a worker only when no other task is waiting for one, so a study
+    submits each as soon as its step is checked, and the figures fill the moments a worker
+    would otherwise wait (for the next steps, or for the analyses). ``post_processing``:
+    the step's ``(verification, table, files)``, or the task that makes them (the figure
+    then waits for it; a step without a verification has no figure). None when ``study``
+    names other steps for its figures, or the step has no verification. The task takes
+    only the step's trajectory and its post-processing."""
+    title = _verification_title(study, outcome)
+    if title is None or not has_verification(outcome):
+        return None
+    if isinstance(post_processing, tuple) and post_processing[0] is None:
+        return None
+    relative = f"figures/verification/{folder_name(outcome.index, outcome.name)}.png"
+    return executor.submit(
+        draw_verification_files,
+        outcome.trajectory,
+        post_processing,
+        relative,
+        title,
+        key=f"{study.name}-verification-{outcome.index}",
+        priority=LOW_PRIORITY,
+    )
 
 
 #: The priority of the verification figures' tasks (the others' is 0; higher runs first).
 LOW_PRIORITY = -10
 
 
-def draw_verification_files(trajectory, propagated, relative: str, title: str) -> tuple:
-    """Where the task runs: one verification figure, as :func:`draw_product` returns it."""
+def draw_verification_files(trajectory, post_processing: tuple, relative: str, title: str):
+    """Where the task runs: one verification figure (none without a verification), as
+    :func:`draw_product` returns it; ``post_processing``: the step's ``(verification, table,
+    files)``, of which only the verification is read."""
+    check = post_processing[0]
 
     def draw(folder: Path):
-        draw_verification(trajectory, propagated, folder / relative, title)
+        if check is not None:
+            draw_verification(trajectory, check.propagated, folder / relative, title)
         return None, []
 
     return _drawn(draw)

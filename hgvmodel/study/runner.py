@@ -33,7 +33,14 @@ from hgvmodel.errors import (
     UnresumableStepWarning,
     UnverifiedSolutionWarning,
 )
-from hgvmodel.execution import DaskExecutor, Executor, Progress, TaskCancelled, executor_for
+from hgvmodel.execution import (
+    DaskExecutor,
+    Executor,
+    Handle,
+    Progress,
+    TaskCancelled,
+    executor_for,
+)
 from hgvmodel.fingerprint import fingerprint, registered_plugins
 from hgvmodel.solver import SolverOptions
 from hgvmodel.storage import checksum
@@ -49,12 +56,16 @@ from hgvmodel.study.outputs import (
     write_steps,
     write_table,
 )
-from hgvmodel.study.plan import segments
-from hgvmodel.study.products import submit_verification, write_products
+from hgvmodel.study.plan import Segment, segments
+from hgvmodel.study.products import (
+    submit_verification,
+    submit_verification_figure,
+    write_products,
+)
 from hgvmodel.study.tasks import (
     SegmentTask,
     environment_key,
-    finish_steps,
+    finish_outcome,
     run_finished_segment,
     run_segment,
 )
@@ -145,8 +156,16 @@ def _run(
 ) -> StudyResult:
     positions = {step.name: position for position, step in enumerate(study.steps)}
     store = StepStore(out / "steps", fresh=fresh, positions=positions) if out else None
+    drawing = out is not None and figures
+    verification: dict[str, Handle] = {}  # the verification figures' tasks
+
+    def checked(outcome: StepOutcome, post_processing) -> None:
+        handle = submit_verification_figure(study, outcome, post_processing, executor)
+        if handle is not None:
+            verification[outcome.name] = handle
+
     outcomes, keys, finished = _solve_steps(
-        executor, study, selected, solver, store, positions, progress
+        executor, study, selected, solver, store, positions, progress, checked if drawing else None
     )
     solved = time.perf_counter()
     result, encoded = _post_process(study, outcomes, finished)
@@ -162,9 +181,8 @@ def _run(
             summary = merged_summary(out / "summary.csv", summary, positions, stored)
         checksums["summary.csv"] = write_table(out / "summary.csv", summary)
         write_manifest(out, manifest(result, steps, figures, max_solve_seconds), checksums)
-    verification = {}
-    if out is not None and figures:  # drawn while the analyses run, on an idle worker
-        verification = submit_verification(result, executor)
+    if drawing:  # those not drawn yet: while the analyses run, on an idle worker
+        verification = submit_verification(result, executor, verification)
     if steps is None and study.analyses:  # analyses need the whole study
         analysed = time.perf_counter()
         step_keys = [keys.get(step.name, "") for step in selected]
@@ -188,62 +206,117 @@ def _solve_steps(
     store: StepStore | None,
     positions: dict[str, int],
     progress: Callable[[str], None] | None,
+    on_checked: Callable[[StepOutcome, object], object] | None = None,
 ) -> tuple[list[StepOutcome], dict[str, str | None], dict[str, tuple]]:
-    """Run the steps as tasks, a segment each (:mod:`~.plan`), a segment's steps
-    post-processed by a task of their own when other segments start from its outcomes (they
-    need not wait for it), else in the segment's task: ``(outcomes in step order, store
-    keys, {step: (verification, table, files)})``. Every document a segment stores is
-    written to ``store`` as it arrives; a task that raised is raised here, once what it
-    stored is written."""
+    """Run the steps as tasks, a segment each (:mod:`~.plan`): ``(outcomes in step order,
+    store keys, {step: (verification, table, files)})``. A segment that seeds others
+    publishes each step's outcome as it is recorded, and each is post-processed by a task of
+    its own, submitted then (its children need not wait for it, and a worker that is up
+    before the segment ends takes them); any other segment post-processes its steps in its
+    own task. ``on_checked(outcome, post-processing)`` is called for each step as soon as
+    its post-processing is known (the value, or the task that makes it). Every document a
+    segment stores is written to ``store`` as it arrives; a task that raised is raised
+    here, once what it stored is written."""
     received = partial(_received, store, progress)
-    environment = environment_key() if isinstance(executor, DaskExecutor) else None
-    plan = segments(list(selected))
-    seeding = {segment.parent for segment in plan}
     finish = (store is not None, study.verify_criterion)
-    jobs, segment_handles = [], {}
-    for segment in plan:
-        task = SegmentTask(
-            steps=segment.steps,
-            seed=segment.seed,
-            solver=solver,
-            positions=positions,
-            folder=store.folder if store is not None else None,
-            documents=_stored_documents(store, segment.steps),
-            environment=environment,
+    checks: dict[str, Handle] = {}  # a seeding segment's step -> its post-processing
+
+    def recorded(item: object) -> None:
+        if not isinstance(item, StepOutcome):
+            received(item)
+            return
+        key = f"{study.name}-check-{item.index}"
+        checks[item.name] = executor.submit(finish_outcome, item, *finish, key=key)
+        if on_checked is not None:
+            on_checked(item, checks[item.name])
+
+    tasks = _segment_tasks(executor, selected, solver, store, positions)
+    jobs = _submit_segments(executor, study.name, tasks, finish, received, recorded)
+    outcomes, keys, finished = {}, {}, {}
+
+    def everything() -> list[Handle]:
+        return [*jobs, *checks.values()]
+
+    for handle, value in _values(executor, jobs, everything, study.name, "the step in flight"):
+        if handle.function is run_finished_segment:
+            value, checked = value
+            finished.update(checked)
+            if on_checked is not None:
+                for name, post_processing in checked.items():
+                    on_checked(value.outcomes[name], post_processing)
+        outcomes.update(value.outcomes)
+        keys.update(value.keys)
+    names = {handle.key: name for name, handle in checks.items()}
+    for handle, value in _values(
+        executor, list(checks.values()), everything, study.name, "the checks in flight"
+    ):
+        finished[names[handle.key]] = value
+    return [outcomes[step.name] for step in selected], keys, finished
+
+
+def _segment_tasks(
+    executor: Executor,
+    selected: tuple[Step, ...],
+    solver: SolverOptions,
+    store: StepStore | None,
+    positions: dict[str, int],
+) -> list[tuple[Segment, SegmentTask]]:
+    """Each segment of the plan (:func:`~.plan.segments`) with what its task is given."""
+    environment = environment_key() if isinstance(executor, DaskExecutor) else None
+    return [
+        (
+            segment,
+            SegmentTask(
+                steps=segment.steps,
+                seed=segment.seed,
+                solver=solver,
+                positions=positions,
+                folder=store.folder if store is not None else None,
+                documents=_stored_documents(store, segment.steps),
+                environment=environment,
+            ),
         )
+        for segment in segments(list(selected))
+    ]
+
+
+def _submit_segments(
+    executor: Executor, name: str, tasks: list, finish: tuple, received, recorded
+) -> list[Handle]:
+    """A task per segment of ``tasks`` (:func:`_segment_tasks`), in plan order, keyed by the
+    study's ``name``: what a segment that seeds others publishes goes to ``recorded``, what
+    any other publishes to ``received``; ``finish``: how steps are post-processed."""
+    seeding = {segment.parent for segment, _ in tasks}
+    jobs, segment_handles = [], {}
+    for segment, task in tasks:
         parent = segment_handles.get(segment.parent)
-        key = f"{study.name}-segment-{segment.number}"
+        key = f"{name}-segment-{segment.number}"
         if segment.number not in seeding:  # no task waits for its outcomes: one task
             job = executor.submit(
                 run_finished_segment, task, parent, *finish, key=key, on_publish=received
             )
-            jobs.append(job)
-            continue
-        handle = executor.submit(run_segment, task, parent, key=key, on_publish=received)
-        segment_handles[segment.number] = handle
-        jobs.append(handle)
-        jobs.append(executor.submit(finish_steps, handle, *finish, key=f"{key}-check"))
-    values = {}
-    for completion in executor.completed(jobs, finish_running="the step in flight"):
+        else:
+            job = executor.submit(run_segment, task, parent, True, key=key, on_publish=recorded)
+            segment_handles[segment.number] = job
+        jobs.append(job)
+    return jobs
+
+
+def _values(executor: Executor, handles: list, everything, name: str, in_flight: str):
+    """``(handle, value)`` of each of ``handles`` as it finishes. The first that raised is
+    raised, the tasks of ``everything()`` cancelled first; one cancelled without an
+    interrupt is a :class:`TaskCancelled` at the end (an interrupt ends the wait with
+    :class:`~hgvmodel.errors.Interrupted` once ``in_flight`` finished)."""
+    count = 0
+    for completion in executor.completed(handles, finish_running=in_flight):
         if completion.error is not None:
-            executor.cancel(jobs)
+            executor.cancel(everything())
             raise completion.error
         if not completion.cancelled:
-            values[completion.handle.key] = completion.value
-    if len(values) < len(jobs):  # cancelled without an interrupt: nothing to show for it
-        raise TaskCancelled(f"study {study.name}: {len(jobs) - len(values)} tasks cancelled")
-    outcomes, keys, finished = {}, {}, {}
-    for handle in jobs:
-        value = values[handle.key]
-        if handle.function is finish_steps:
-            finished.update(value)
-            continue
-        if handle.function is run_finished_segment:
-            value, checks = value
-            finished.update(checks)
-        outcomes.update(value.outcomes)
-        keys.update(value.keys)
-    return [outcomes[step.name] for step in selected], keys, finished
+            count += 1
+            yield completion.handle, completion.value
+    if count < len(handles):  # cancelled without an interrupt: nothing to show for it
+        raise TaskCancelled(f"study {name}: {len(handles) - count} tasks cancelled")
 
 
 def _stored_documents(store: StepStore | None, steps: tuple[Step, ...]) -> dict[str, str]:

@@ -5,10 +5,12 @@ out, no Pyomo model across a process boundary.
 continuation manager of its own, seeded by the outcome of its seed step (from the segment
 task that holds it); its step store is a :class:`~hgvmodel.continuation.store.DocumentStore`
 holding the stored documents the caller sent, so a stored step whose key matches is loaded,
-and each new document is published for the caller to write. :func:`finish_steps` is the
-post-processing of a segment's steps: each solved step's re-propagation check and every
-step's trajectory table (and its CSV, when the run writes tables); :func:`run_finished_segment`
-does both in one task, for a segment that seeds no other.
+and each new document is published for the caller to write. :func:`finish_outcome` is the
+post-processing of a step: a solved step's re-propagation check and its trajectory table
+(and its files, when the run writes tables). A segment that seeds others publishes each
+step's outcome as it is recorded, and the caller has each post-processed by a task of its
+own meanwhile; :func:`run_finished_segment` runs a segment that seeds no other and
+post-processes its steps (:func:`finish_steps`) in the same task.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from hgvmodel.analysis.verification import Verification, problem_extra_states, v
 from hgvmodel.continuation import ContinuationManager, Step, StepKind, StepOutcome
 from hgvmodel.continuation.store import DocumentStore
 from hgvmodel.errors import KeyMismatchError
-from hgvmodel.execution import say, stop_requested
+from hgvmodel.execution import publish, say, stop_requested
 from hgvmodel.fingerprint import fingerprint, registered_plugins
 from hgvmodel.solver import SolverOptions
 from hgvmodel.storage import trajectory_files
@@ -56,9 +58,13 @@ class SegmentResult:
         return self.outcomes[name], self.keys[name]
 
 
-def run_segment(task: SegmentTask, parent: SegmentResult | None) -> SegmentResult:
+def run_segment(
+    task: SegmentTask, parent: SegmentResult | None, publish_steps: bool = False
+) -> SegmentResult:
     """Run ``task``'s steps in order, the first seeded by ``parent``'s outcome of
-    ``task.seed``; progress lines are published (:func:`hgvmodel.execution.say`)."""
+    ``task.seed``; progress lines are published (:func:`hgvmodel.execution.say`), and with
+    ``publish_steps`` each step's outcome (without its model) as it is recorded, so that
+    the caller can have it post-processed while the segment goes on."""
     if task.environment is not None and task.environment != environment_key():
         raise KeyMismatchError(
             "this worker computes other store keys than the study's process: run the same "
@@ -75,12 +81,18 @@ def run_segment(task: SegmentTask, parent: SegmentResult | None) -> SegmentResul
         seed, key = parent.seed_for(task.seed)
         manager.outcomes.append(seed)
         manager.keys[seed.name] = key
-    manager.run(list(task.steps), stop=stop_requested)  # an interrupted run: the steps so far
+    after_step = _publish_outcome if publish_steps else None
+    # an interrupted run: the steps so far
+    manager.run(list(task.steps), after_step=after_step, stop=stop_requested)
     names = [step.name for step in task.steps]
     return SegmentResult(
         outcomes={o.name: replace(o, model=None) for o in manager.outcomes if o.name in names},
         keys={name: manager.keys[name] for name in names if name in manager.keys},
     )
+
+
+def _publish_outcome(outcome: StepOutcome) -> None:
+    publish(replace(outcome, model=None))
 
 
 def run_finished_segment(
@@ -127,7 +139,7 @@ def finish_outcome(outcome: StepOutcome, encode: bool, criterion: str = "global"
 def verify_step(outcome: StepOutcome, criterion: str = "global") -> Verification | None:
     """The re-propagation check of a solved step with a trajectory, else None;
     ``criterion`` decides ``verified`` (:data:`hgvmodel.analysis.verification.CRITERIA`)."""
-    if outcome.trajectory is None or outcome.kind != StepKind.SOLVE:
+    if not has_verification(outcome):
         return None
     return verify(
         outcome.trajectory,
@@ -136,6 +148,11 @@ def verify_step(outcome: StepOutcome, criterion: str = "global") -> Verification
         extra_states=problem_extra_states(outcome.problem),
         criterion=criterion,
     )
+
+
+def has_verification(outcome: StepOutcome) -> bool:
+    """Whether :func:`verify_step` checks ``outcome``: a solved step with a trajectory."""
+    return outcome.trajectory is not None and outcome.kind == StepKind.SOLVE
 
 
 def step_frame(outcome: StepOutcome):
