@@ -1,8 +1,9 @@
 """The executors (hgvmodel.execution): the serial one and the Dask one (sending each task
 when submitted, or as a pool) give the same values, hand on what a task publishes once and in
 order, raise a Dask task's warnings again here, fail the tasks that take a failed task's result
-with its error; a pool starts the waiting tasks by priority; a local cluster that is starting
-lets the tasks run here meanwhile, and the rest on its workers."""
+with its error; a shared value reaches every task whole; a pool starts the waiting tasks by
+priority; a local cluster that is starting lets the tasks run here meanwhile, and the rest on
+its workers."""
 
 from __future__ import annotations
 
@@ -73,6 +74,19 @@ def test_values_raise_the_first_error(client):
     for executor in (SerialExecutor(), DaskExecutor(client)):
         with pytest.raises(ValueError, match="no 2"):
             executor.values([executor.submit(_fail, 2, key="f")])
+
+
+def _echo(value: object, number: int) -> tuple[object, int]:
+    return value, number
+
+
+def test_a_shared_value_reaches_every_task_whole_and_equal(client):
+    value = ([1.5, 2], {"a": (3, "x")})  # a tuple: scatter would split it if sent bare
+    for executor in (SerialExecutor(), DaskExecutor(client, workers=2, pool=True)):
+        shared = executor.share(value, key="value")
+        handles = [executor.submit(_echo, shared, n, key=f"echo{n}") for n in range(4)]
+        assert executor.values(handles) == [(value, n) for n in range(4)]
+        assert executor.values([shared]) == [value]
 
 
 def _slow_square(x: int) -> tuple[int, int]:

@@ -151,6 +151,27 @@ class TaskOutput:
     warnings: list[tuple] = field(default_factory=list)
 
 
+@dataclass(frozen=True)
+class Pickled:
+    """A value scattered to the workers as one block of bytes (``cloudpickle``), unpickled by
+    each task that takes it: Dask sends bytes as they are, where it would walk and frame the
+    value's object graph itself, several times slower for a study's result (its outcomes,
+    trajectories and checks: ``benchmarks/scatter.py``)."""
+
+    data: bytes
+
+    @classmethod
+    def of(cls, value: object) -> Pickled:
+        import cloudpickle
+
+        return cls(cloudpickle.dumps(value))
+
+    def load(self) -> object:
+        import cloudpickle
+
+        return cloudpickle.loads(self.data)
+
+
 class TaskCancelled(Exception):
     """A task that a first interrupt cancelled before any worker started it."""
 
@@ -431,10 +452,11 @@ class DaskExecutor(Executor):
         return self._sent[handle.key]
 
     def _broadcast(self, value):
-        """A future of ``value``, scattered to every worker (one future, whatever ``value``
-        is: ``scatter`` would split a list or a tuple into one future per item)."""
+        """A future of ``value``, scattered to every worker as one :class:`Pickled` block
+        (one future, whatever ``value`` is: ``scatter`` would split a list or a tuple into
+        one future per item)."""
         with self._talking():
-            return self.client.scatter([value], broadcast=True, hash=False)[0]
+            return self.client.scatter([Pickled.of(value)], broadcast=True, hash=False)[0]
 
     def share(self, value, *, key) -> Handle:
         handle = self._handle(key)
@@ -565,6 +587,8 @@ class DaskExecutor(Executor):
             return Completion(handle, error=error, cancelled=error is None)
         with self._talking():
             output = future.result()
+        if isinstance(output, Pickled):
+            output = output.load()
         if not isinstance(output, TaskOutput):  # a shared value
             return Completion(handle, output)
         self._hand_on_received()
@@ -662,6 +686,8 @@ def run_on_worker(function: Callable, channel: tuple[str, str], *args) -> TaskOu
 
 
 def _output_value(argument):
+    if isinstance(argument, Pickled):
+        argument = argument.load()
     if isinstance(argument, TaskOutput):
         if argument.error is not None:
             raise argument.error
