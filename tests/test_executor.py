@@ -3,7 +3,7 @@ when submitted, or as a pool) give the same values, hand on what a task publishe
 order, raise a Dask task's warnings again here, fail the tasks that take a failed task's result
 with its error; a shared value reaches every task whole; a pool starts the waiting tasks by
 priority; a local cluster that is starting lets the tasks run here meanwhile, and the rest on
-its workers."""
+its workers, which start what was submitted while a task runs here without waiting for it."""
 
 from __future__ import annotations
 
@@ -103,6 +103,36 @@ def test_a_starting_local_cluster_runs_the_first_tasks_here_and_the_rest_on_its_
     pids = [pid for _, pid in values]
     assert pids[0] == os.getpid()  # the cluster was still starting
     assert len(set(pids) - {os.getpid()}) == 2  # then both of its workers took tasks
+
+
+def _until_file(path: str, seconds: float) -> bool:
+    """Publishes, then waits up to ``seconds`` for ``path`` to exist: whether it did."""
+    publish("waiting")
+    deadline = time.time() + seconds
+    while time.time() < deadline:
+        if os.path.exists(path):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _touch(path: str) -> int:
+    with open(path, "w"):
+        pass
+    return os.getpid()
+
+
+def test_while_a_task_runs_here_the_workers_start_what_it_had_submitted(tmp_path):
+    flag = str(tmp_path / "touched")
+    with executor_for(workers=2) as executor:
+        submitted = []
+
+        def submit_touch(_item) -> None:  # while the task here runs: the cluster is starting
+            submitted.append(executor.submit(_touch, flag, key="touch"))
+
+        here = executor.submit(_until_file, flag, 60.0, key="here", on_publish=submit_touch)
+        assert executor.values([here]) == [True]  # a worker touched it while the task waited
+        assert executor.values(submitted)[0] != os.getpid()
 
 
 def _started_at(label: str, seconds: float) -> tuple[str, float]:

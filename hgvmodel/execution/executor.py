@@ -340,7 +340,10 @@ class DaskExecutor(Executor):
     the first steps of a study do not wait for the workers. From then on every task goes to
     the cluster, the results computed here sent along as its inputs. A task run here is run
     as the serial executor runs it, inside the wait's deferred region: a first signal is its
-    stop request, as the run's stop event is on a worker."""
+    stop request, as the run's stop event is on a worker. While it runs, the pool is fed
+    from other threads: when the cluster comes up and whenever a worker finishes a task, the
+    tasks submitted meanwhile (what the task here publishes may submit more) that can start
+    are sent, so the workers need not wait for the task here to end."""
 
     def __init__(self, client=None, *, starting=None, workers: int = 1, pool=False) -> None:
         super().__init__()
@@ -356,8 +359,14 @@ class DaskExecutor(Executor):
         self._client, self._starting, self._planned = None, starting, workers
         self._pool = pool
         self._description: dict | None = None
+        #: held while the queue is changed or tasks are sent (the waiting thread, and while
+        #: a task runs here, the cluster's starting thread and Dask's callback thread)
+        self._lock = threading.RLock()
+        self._here = False  # a task is running here
         if client is not None:
             self._attach(client)
+        if starting is not None:
+            starting.add_done_callback(lambda _: self._wake())
 
     def _attach(self, client) -> None:
         self._client = client
@@ -391,20 +400,38 @@ class DaskExecutor(Executor):
     def submit(self, function, *args, key, on_publish=None, priority=0) -> Handle:
         handle = self._handle(key, function, args, on_publish)
         handle.priority = priority
-        self._handles[handle.key] = handle
-        self._queued.append(handle)
-        if self._ready():
-            self._dispatch()
+        with self._lock:
+            self._handles[handle.key] = handle
+            self._queued.append(handle)
+            if self._ready():
+                self._dispatch()
         return handle
+
+    def _wake(self) -> None:
+        """A sent task finished, or the cluster is up (Dask's callback thread, the
+        starting thread): the waiting thread looks at once; while a task runs here, the
+        tasks that can start now are sent from this thread. What fails here is left for
+        the waiting thread, which sends them again once the task here ends, to raise."""
+        self._news.set()
+        if not self._here or not self._ready():
+            return
+        try:
+            self._dispatch()
+        except Exception:  # noqa: BLE001, S110 -- raised again where the run waits
+            pass
 
     def _dispatch(self) -> None:
         """Send the queued tasks the cluster may start now (class docstring)."""
+        with self._lock:
+            self._dispatch_queued()
+
+    def _dispatch_queued(self) -> None:
         if not self._queued:
             return
         if not self._pool:
-            for handle in self._queued:
+            for handle in list(self._queued):
                 self._send(handle)
-            self._queued.clear()
+                self._queued.remove(handle)
             return
         for handle in [h for h in self._queued if any(map(_cancelled, _handles_in(h.args)))]:
             self._queued.remove(handle)  # as Dask cancels the tasks that take a cancelled one
@@ -415,8 +442,8 @@ class DaskExecutor(Executor):
             return
         startable = [h for h in self._queued if all(map(_finished, _handles_in(h.args)))]
         for handle in sorted(startable, key=lambda h: -h.priority)[:free]:
+            self._send(handle)  # (one that fails to be sent stays queued)
             self._queued.remove(handle)
-            self._send(handle)
             self._running.append(handle)
 
     def _receive(self, event) -> None:
@@ -436,7 +463,7 @@ class DaskExecutor(Executor):
                 pure=False,
                 priority=handle.priority,
             )
-        handle.future.add_done_callback(lambda _: self._news.set())
+        handle.future.add_done_callback(lambda _: self._wake())
 
     def _future_of(self, handle: Handle):
         """The future of ``handle``'s result: its task's, or (a result made here) one that
@@ -500,12 +527,17 @@ class DaskExecutor(Executor):
         """Run here the waiting tasks whose inputs are ready, until the cluster is up (or a
         signal asks the run to stop)."""
         while self._queued and not self._ready() and not interrupts.requested():
-            ready = [h for h in self._queued if all(a.done for a in _handles_in(h.args))]
-            if not ready:
-                return
-            handle = ready[0]
-            self._queued.remove(handle)
-            run_here(handle)
+            with self._lock:
+                ready = [h for h in self._queued if all(a.done for a in _handles_in(h.args))]
+                if not ready or self._ready():
+                    return
+                handle = ready[0]
+                self._queued.remove(handle)
+                self._here = True
+            try:
+                run_here(handle)
+            finally:
+                self._here = False
             yield handle
 
     @staticmethod
@@ -603,10 +635,11 @@ class DaskExecutor(Executor):
             self.client.run(function, *args)
 
     def cancel(self, handles) -> None:
-        for handle in handles:
-            if handle in self._queued:
-                self._queued.remove(handle)
-                handle.done, handle.error = True, TaskCancelled(handle.name)
+        with self._lock:
+            for handle in handles:
+                if handle in self._queued:
+                    self._queued.remove(handle)
+                    handle.done, handle.error = True, TaskCancelled(handle.name)
         futures = [h.future for h in handles if h.future is not None and not h.future.done()]
         if futures and not client_lost(self._client):  # a lost scheduler has none to cancel
             self.client.cancel(futures)
