@@ -410,10 +410,11 @@ class DaskExecutor(Executor):
     def _wake(self) -> None:
         """A sent task finished, or the cluster is up (Dask's callback thread, the
         starting thread): the waiting thread looks at once; while a task runs here, the
-        tasks that can start now are sent from this thread. What fails here is left for
-        the waiting thread, which sends them again once the task here ends, to raise."""
+        tasks that can start now are sent from this thread (none once a signal asked the
+        run to stop). What fails here is left for the waiting thread, which sends them again
+        once the task here ends, to raise."""
         self._news.set()
-        if not self._here or not self._ready():
+        if not self._here or not self._ready() or interrupts.requested():
             return
         try:
             self._dispatch()
