@@ -9,7 +9,7 @@ task on each, in interleaved rounds, two ways:
 
 - **the object**: ``client.scatter([result], broadcast=True)``, Dask serializing the
   object graph itself, each worker deserializing it as it arrives;
-- **one block of bytes** (:class:`hgvmodel.execution.executor.Pickled`, what the executor
+- **one block of bytes** (:class:`hgvmodel.execution.transport.Pickled`, what the executor
   sends): ``cloudpickle.dumps`` here, scattered as bytes, unpickled by the task.
 
 Printed: the pickled size, the median wall time of each way (the scatter, and the scatter
@@ -37,7 +37,7 @@ def _steps_pickled(block) -> int:
 
 def _round(client, result, how: str) -> tuple[float, float]:
     """``(scatter s, scatter and a task on each worker s)`` of one way."""
-    from hgvmodel.execution.executor import Pickled
+    from hgvmodel.execution.transport import Pickled
 
     workers = list(client.scheduler_info()["workers"])
     started = time.perf_counter()
@@ -65,7 +65,7 @@ def main() -> None:
 
     from hgvmodel import registry
     from hgvmodel.execution.cluster import dask_client
-    from hgvmodel.execution.executor import Pickled
+    from hgvmodel.execution.transport import Pickled
     from hgvmodel.study import run_study
     from hgvmodel.study.runner import WORKER_MODULES
 

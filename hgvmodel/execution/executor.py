@@ -41,10 +41,11 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager, nullcontext
 from contextvars import ContextVar
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from hgvmodel import interrupts
 from hgvmodel.execution.connection import client_lost, lost, quiet_task_failures, talking
+from hgvmodel.execution.transport import Pickled, TaskOutput, argument_value, unique_warnings
 
 #: Where :func:`publish` sends an item in the running task (None: outside any task).
 _SINK: ContextVar[Callable[[object], None] | None] = ContextVar("hgv_task_sink", default=None)
@@ -138,38 +139,6 @@ class Completion:
     @property
     def ok(self) -> bool:
         return self.error is None and not self.cancelled
-
-
-@dataclass
-class TaskOutput:
-    """What a task run on a worker sends back: its value or error, what it published and the
-    warnings it raised (message, category, file, line)."""
-
-    value: object = None
-    error: BaseException | None = None
-    published: list = field(default_factory=list)
-    warnings: list[tuple] = field(default_factory=list)
-
-
-@dataclass(frozen=True)
-class Pickled:
-    """A value scattered to the workers as one block of bytes (``cloudpickle``), unpickled by
-    each task that takes it: Dask sends bytes as they are, where it would walk and frame the
-    value's object graph itself, several times slower for a study's result (its outcomes,
-    trajectories and checks: ``benchmarks/scatter.py``)."""
-
-    data: bytes
-
-    @classmethod
-    def of(cls, value: object) -> Pickled:
-        import cloudpickle
-
-        return cls(cloudpickle.dumps(value))
-
-    def load(self) -> object:
-        import cloudpickle
-
-        return cloudpickle.loads(self.data)
 
 
 class TaskCancelled(Exception):
@@ -340,10 +309,8 @@ class DaskExecutor(Executor):
     the first steps of a study do not wait for the workers. From then on every task goes to
     the cluster, the results computed here sent along as its inputs. A task run here is run
     as the serial executor runs it, inside the wait's deferred region: a first signal is its
-    stop request, as the run's stop event is on a worker. While it runs, the pool is fed
-    from other threads: when the cluster comes up and whenever a worker finishes a task, the
-    tasks submitted meanwhile (what the task here publishes may submit more) that can start
-    are sent, so the workers need not wait for the task here to end."""
+    stop request, as the run's stop event is on a worker. While it runs, the tasks that can
+    start are sent when the cluster comes up and whenever a worker finishes (:meth:`_wake`)."""
 
     def __init__(self, client=None, *, starting=None, workers: int = 1, pool=False) -> None:
         super().__init__()
@@ -359,9 +326,7 @@ class DaskExecutor(Executor):
         self._client, self._starting, self._planned = None, starting, workers
         self._pool = pool
         self._description: dict | None = None
-        #: held while the queue is changed or tasks are sent (the waiting thread, and while
-        #: a task runs here, the cluster's starting thread and Dask's callback thread)
-        self._lock = threading.RLock()
+        self._lock = threading.RLock()  # held to change the queue or send tasks
         self._here = False  # a task is running here
         if client is not None:
             self._attach(client)
@@ -408,11 +373,9 @@ class DaskExecutor(Executor):
         return handle
 
     def _wake(self) -> None:
-        """A sent task finished, or the cluster is up (Dask's callback thread, the
-        starting thread): the waiting thread looks at once; while a task runs here, the
-        tasks that can start now are sent from this thread (none once a signal asked the
-        run to stop). What fails here is left for the waiting thread, which sends them again
-        once the task here ends, to raise."""
+        """A sent task finished, or the cluster is up (Dask's callback thread, the starting
+        thread): while a task runs here (and no signal asked the run to stop), send what can
+        start now. A failure is left for the waiting thread, which sends them again."""
         self._news.set()
         if not self._here or not self._ready() or interrupts.requested():
             return
@@ -707,37 +670,16 @@ def run_on_worker(function: Callable, channel: tuple[str, str], *args) -> TaskOu
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
-                output.value = function(*(_output_value(a) for a in args))
+                output.value = function(*(argument_value(a) for a in args))
             except Exception as error:  # noqa: BLE001 -- sent back with what was published
                 output.error = error
         output.warnings = [
-            (str(w.message), w.category, w.filename, w.lineno) for w in _unique(caught)
+            (str(w.message), w.category, w.filename, w.lineno) for w in unique_warnings(caught)
         ]
     finally:
         _STOP.reset(stop_token)
         _SINK.reset(token)
     return output
-
-
-def _output_value(argument):
-    if isinstance(argument, Pickled):
-        argument = argument.load()
-    if isinstance(argument, TaskOutput):
-        if argument.error is not None:
-            raise argument.error
-        return argument.value
-    return argument
-
-
-def _unique(caught: list) -> list:
-    """Each warning once (message, category, place), as the default filter shows them."""
-    seen, unique = set(), []
-    for item in caught:
-        signature = (str(item.message), item.category, item.filename, item.lineno)
-        if signature not in seen:
-            seen.add(signature)
-            unique.append(item)
-    return unique
 
 
 def _executing(dask_worker) -> list[str]:
