@@ -142,6 +142,26 @@ def test_cli_exits_1_with_a_partial_result(tmp_path, capsys):
     assert json.loads((tmp_path / "manifest.json").read_text())["payload"]["succeeded"] is False
 
 
+def _read_until(process: subprocess.Popen, text: str, *, seconds: float) -> str:
+    """What ``process`` printed until a line holding ``text`` (or its end, or ``seconds``)."""
+    import selectors
+
+    lines: list[str] = []
+    deadline = time.monotonic() + seconds
+    with selectors.DefaultSelector() as selector:
+        selector.register(process.stdout, selectors.EVENT_READ)
+        while time.monotonic() < deadline:
+            if not selector.select(timeout=max(0.0, deadline - time.monotonic())):
+                break
+            line = process.stdout.readline()
+            if not line:  # the process ended
+                break
+            lines.append(line)
+            if text in line:
+                break
+    return "".join(lines)
+
+
 @pytest.mark.slow
 def test_sigkill_mid_solve_loses_only_the_step_in_flight(tmp_path):
     command = [
@@ -156,15 +176,21 @@ def test_sigkill_mid_solve_loses_only_the_step_in_flight(tmp_path):
         str(tmp_path),
         "--no-figures",
     ]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    step1 = StepStore(tmp_path / "steps").path(1, "step1 CAV max longitudinal range")
-    deadline = time.monotonic() + 120
-    while not step1.exists() and time.monotonic() < deadline and process.poll() is None:
-        time.sleep(0.05)
-    assert step1.exists(), "step 1 never finished"
-    time.sleep(1.0)  # step 2 (about 7 s) is in flight now
+    process = subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},  # each progress line as it is printed
+    )
+    starting = "step 2 (step2 CAV max Euclidean range): starting"
+    printed = _read_until(process, starting, seconds=120)
+    assert starting in printed, printed
+    time.sleep(0.3)  # step 2 (its model, then 204 IPOPT iterations: over a second) runs
     os.kill(process.pid, signal.SIGKILL)
     process.wait()
+    step1 = StepStore(tmp_path / "steps").path(1, "step1 CAV max longitudinal range")
+    assert step1.exists(), "step 1 was not stored before step 2 started"
     saved = step1.read_bytes()
     assert not (tmp_path / "summary.csv").exists()
     rerun = subprocess.run(command, capture_output=True, text=True, timeout=300)
