@@ -136,8 +136,10 @@ def submit_verification_figure(
     title = _verification_title(study, outcome)
     if title is None or not has_verification(outcome):
         return None
-    if isinstance(post_processing, tuple) and post_processing[0] is None:
-        return None
+    if isinstance(post_processing, tuple):  # the figure reads the check, not the tables
+        if post_processing[0] is None:
+            return None
+        post_processing = (post_processing[0], None, None)
     relative = f"figures/verification/{folder_name(outcome.index, outcome.name)}.png"
     return executor.submit(
         draw_verification_files,
